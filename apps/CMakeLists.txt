@@ -1,0 +1,7 @@
+file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(app_sources)
+  add_executable(armxfer_cli ${app_sources})
+  set_target_properties(armxfer_cli PROPERTIES OUTPUT_NAME armxfer)
+  target_link_libraries(armxfer_cli PRIVATE armxfer_project_options CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+  install(TARGETS armxfer_cli)
+endif()

@@ -1,0 +1,1 @@
+# docs target added by the docs work

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs armxfer's build, test and docs dependencies from Debian's packages.
+# Idempotent: does nothing (no apt-get at all) when every package is already installed.
+# Usage: scripts/bootstrap.sh [--with-browser]   (--with-browser adds chromium for the HTML report check)
+set -euo pipefail
+pkgs=(build-essential cmake make libeigen3-dev libboost-dev catch2 libbenchmark-dev
+      libcli11-dev nlohmann-json3-dev doxygen)
+if [[ "${1:-}" == "--with-browser" ]]; then pkgs+=(chromium); fi
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "bootstrap: all ${#pkgs[@]} packages present"
+  exit 0
+fi
+echo "bootstrap: installing ${missing[*]}"
+SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

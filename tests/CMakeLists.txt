@@ -1,0 +1,20 @@
+# One Catch2 executable per library layer, mirroring include/armxfer/<layer>/.
+include(Catch)
+add_library(armxfer_catch_main OBJECT catch_main.cpp)
+target_link_libraries(armxfer_catch_main PUBLIC Catch2::Catch2)
+
+foreach(layer core kinematics env nn rl transfer eval io)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
+  if(sources)
+    add_executable(test_${layer} ${sources} $<TARGET_OBJECTS:armxfer_catch_main>)
+    target_link_libraries(test_${layer} PRIVATE armxfer_project_options Catch2::Catch2 Threads::Threads)
+    target_compile_definitions(test_${layer} PRIVATE ARMXFER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                               ARMXFER_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    catch_discover_tests(test_${layer} TEST_PREFIX "${layer}/" PROPERTIES LABELS ${layer})
+  endif()
+endforeach()
+
+file(GLOB extra_cmake CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/tests.cmake)
+foreach(f ${extra_cmake})
+  include(${f})
+endforeach()
