@@ -26,9 +26,10 @@ option(ARMXFER_BUILD_EXAMPLES "Build the examples" ON)
 option(ARMXFER_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
 
 # Our own targets use strict IEEE arithmetic (no FMA contraction), so a single Env and a lane of a
-# VecEnv give bit-identical numbers whichever code path (scalar or SIMD) the compiler picks.
+# VecEnv give bit-identical numbers whichever code path (scalar or SIMD) the compiler picks, and
+# -fno-math-errno lets sqrt vectorize (armxfer never reads errno).
 add_library(armxfer_project_options INTERFACE)
-target_compile_options(armxfer_project_options INTERFACE -ffp-contract=off -Wall -Wextra -Wpedantic)
+target_compile_options(armxfer_project_options INTERFACE -ffp-contract=off -fno-math-errno -Wall -Wextra -Wpedantic)
 target_link_libraries(armxfer_project_options INTERFACE armxfer::armxfer)
 
 find_package(Threads REQUIRED)

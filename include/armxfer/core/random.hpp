@@ -32,11 +32,12 @@ constexpr std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) no
 /// replays the same stream (used by checkpoints to resume bit-identically).
 class Rng {
  public:
-  using result_type = std::uint64_t;
+  using result_type = std::uint64_t;  ///< Output type: 64 random bits.
 
   /// A generator whose whole state is derived from `seed`.
   explicit constexpr Rng(std::uint64_t seed = 0) noexcept { reseed(seed); }
 
+  /// Restarts the stream from `seed`.
   constexpr void reseed(std::uint64_t seed) noexcept {
     std::uint64_t x = seed;
     for (auto& w : s_) {
@@ -46,9 +47,12 @@ class Rng {
     has_spare_ = false;
   }
 
+  /// Smallest output.
   static constexpr result_type min() noexcept { return 0; }
+  /// Largest output.
   static constexpr result_type max() noexcept { return ~result_type{0}; }
 
+  /// Next 64 random bits.
   constexpr result_type operator()() noexcept {
     const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
     const std::uint64_t t = s_[1] << 17;
@@ -79,7 +83,8 @@ class Rng {
 
   /// Uniform integer in [0, n), n > 0 (Lemire's multiply-shift; bias below 2^-64 * n).
   constexpr std::uint64_t below(std::uint64_t n) noexcept {
-    return static_cast<std::uint64_t>((static_cast<unsigned __int128>((*this)()) * n) >> 64);
+    __extension__ using u128 = unsigned __int128;
+    return static_cast<std::uint64_t>((static_cast<u128>((*this)()) * n) >> 64);
   }
 
   /// Standard normal draw (Box-Muller, in double, cached pair).
@@ -101,11 +106,13 @@ class Rng {
 
   /// The raw state, for checkpoints.
   [[nodiscard]] constexpr const std::array<std::uint64_t, 4>& state() const noexcept { return s_; }
+  /// Restores a state from `state()`.
   constexpr void set_state(const std::array<std::uint64_t, 4>& s) noexcept {
     s_ = s;
     has_spare_ = false;
   }
 
+  /// Same state, same future stream.
   friend constexpr bool operator==(const Rng&, const Rng&) = default;
 
  private:
