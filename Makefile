@@ -1,0 +1,41 @@
+# armxfer: the two commands of the README, and a few helpers. Everything is installed by
+# scripts/bootstrap.sh from Debian's packages; nothing is downloaded by CMake.
+JOBS ?= 2
+STUDY_ARGS ?=
+
+.PHONY: all bootstrap build study test test-release test-sanitize bench docs clean
+
+all: build
+
+bootstrap:
+	./scripts/bootstrap.sh --with-browser
+
+build: bootstrap
+	cmake --preset release
+	cmake --build --preset release -j $(JOBS)
+
+# The main job.
+study: build
+	./build/release/examples/demo --out results/demo $(STUDY_ARGS)
+
+# Builds and runs every test: Release first, then under ASan + UBSan.
+test: test-release test-sanitize
+
+test-release: build
+	ctest --preset release
+
+test-sanitize: bootstrap
+	cmake --preset sanitize
+	cmake --build --preset sanitize -j $(JOBS)
+	ctest --preset sanitize
+
+bench: build
+	mkdir -p results/bench
+	for b in build/release/benchmarks/bench_*; do $$b --benchmark_out=results/bench/$$(basename $$b).json --benchmark_out_format=json; done
+
+docs: bootstrap
+	cmake --preset release
+	cmake --build --preset release --target docs
+
+clean:
+	rm -rf build
