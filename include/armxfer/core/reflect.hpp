@@ -457,11 +457,12 @@ inline std::pair<std::string_view, std::string_view> split_override(std::string_
 ///
 /// Overrides for other prefixes are skipped. Throws `std::invalid_argument` naming the string for
 /// a malformed override, and as `set_field` does (with the full `prefix.key`) for a bad value or
-/// an unknown key.
+/// an unknown key; `obj` is then unchanged (all the overrides apply, or none).
 template <class T, std::ranges::input_range R>
   requires Reflected<T> && std::convertible_to<std::ranges::range_reference_t<const R&>, std::string_view>
 std::size_t apply_overrides(T& obj, std::string_view prefix, const R& overrides) {
   std::size_t applied = 0;
+  T updated = obj;
   for (const auto& item : overrides) {
     const std::string_view text = item;
     const auto [key, value] = split_override(text);
@@ -475,9 +476,10 @@ std::size_t apply_overrides(T& obj, std::string_view prefix, const R& overrides)
     if (name.empty()) {
       throw std::invalid_argument(concat("malformed override \"", text, "\": empty key after \"", prefix, ".\""));
     }
-    detail::set_field_shown(obj, name, value, prefix);
+    detail::set_field_shown(updated, name, value, prefix);
     ++applied;
   }
+  obj = std::move(updated);
   return applied;
 }
 
@@ -513,11 +515,14 @@ std::string to_text(const T& obj, std::string_view prefix = {}) {
   return out;
 }
 
-/// Sets each `(key, text)` pair on `obj` with `set_field`; throws as `set_field` does.
+/// Sets each `(key, text)` pair on `obj` with `set_field`; throws as `set_field` does, and then
+/// `obj` is unchanged.
 template <class T>
   requires Reflected<T>
 void from_key_values(T& obj, const KeyValues& kvs) {
-  for (const auto& [key, value] : kvs) set_field(obj, key, value);
+  T updated = obj;
+  for (const auto& [key, value] : kvs) set_field(updated, key, value);
+  obj = std::move(updated);
 }
 
 /// A default-constructed `T` with each `(key, text)` pair applied by `set_field`.
