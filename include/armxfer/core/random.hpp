@@ -44,7 +44,6 @@ class Rng {
       x += 0x9E3779B97F4A7C15ull;
       w = splitmix64(x);
     }
-    has_spare_ = false;
   }
 
   /// Smallest output.
@@ -87,21 +86,14 @@ class Rng {
     return static_cast<std::uint64_t>((static_cast<u128>((*this)()) * n) >> 64);
   }
 
-  /// Standard normal draw (Box-Muller, in double, cached pair).
+  /// Standard normal draw (Box-Muller in double; no cached second draw, so `state()` is the whole
+  /// state and a restored generator continues exactly).
   template <class Scalar = double>
   Scalar normal() noexcept {
-    if (has_spare_) {
-      has_spare_ = false;
-      return static_cast<Scalar>(spare_);
-    }
     double u1 = uniform<double>();
     const double u2 = uniform<double>();
     if (u1 < 1e-300) u1 = 1e-300;
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    const double a = 2.0 * std::numbers::pi * u2;
-    spare_ = r * std::sin(a);
-    has_spare_ = true;
-    return static_cast<Scalar>(r * std::cos(a));
+    return static_cast<Scalar>(std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2));
   }
 
   /// The raw state, for checkpoints.
@@ -109,7 +101,6 @@ class Rng {
   /// Restores a state from `state()`.
   constexpr void set_state(const std::array<std::uint64_t, 4>& s) noexcept {
     s_ = s;
-    has_spare_ = false;
   }
 
   /// Same state, same future stream.
@@ -120,8 +111,6 @@ class Rng {
     return (x << k) | (x >> (64 - k));
   }
   std::array<std::uint64_t, 4> s_{};
-  double spare_ = 0.0;
-  bool has_spare_ = false;
 };
 
 }  // namespace armxfer
