@@ -70,7 +70,7 @@ class ThreadPool {
     }
   }
   void worker_loop() {
-    unsigned seen = generation_.load();
+    unsigned seen = 0;  // the generation at construction: a run that starts before this thread does is not missed
     for (;;) {
       generation_.wait(seen);
       seen = generation_.load();

@@ -128,6 +128,30 @@ class VecEnv {
   /// The base seed of the last `reset`.
   [[nodiscard]] std::uint64_t base_seed() const noexcept { return base_seed_; }
 
+  /// Writes the complete state (for a bit-identical resume) to a `ByteWriter`-like `w`.
+  template <class Writer>
+  void save_state(Writer& w) const {
+    w.write_matrix(state_.q).write_matrix(state_.ee).write_matrix(state_.target).write_matrix(state_.ball);
+    w.write_matrix(state_.t).write_matrix(out_.observation).write_matrix(running_return_);
+    w.write_matrix(episode_index_).write(base_seed_);
+  }
+  /// Restores a state written by `save_state` for the same batch size and arm.
+  template <class Reader>
+  void load_state(Reader& r) {
+    r.read_matrix(state_.q, "env joints");
+    r.read_matrix(state_.ee, "env end effectors");
+    r.read_matrix(state_.target, "env targets");
+    r.read_matrix(state_.ball, "env balls");
+    r.read_matrix(state_.t, "env step counters");
+    r.read_matrix(out_.observation, "env observations");
+    r.read_matrix(running_return_, "env running returns");
+    r.read_matrix(episode_index_, "env episode counters");
+    base_seed_ = r.template read<std::uint64_t>("env base seed");
+    if (state_.q.cols() != size() || out_.observation.cols() != size())
+      throw std::invalid_argument("VecEnv::load_state: batch size differs");
+    done_.setZero();
+  }
+
  private:
   void finish_episode(Index b) {
     final_obs_.col(b) = out_.observation.col(b);

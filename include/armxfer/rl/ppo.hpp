@@ -43,7 +43,7 @@ struct PPOConfig {
   int minibatch_size = 512;       ///< Transitions per gradient step; must divide num_envs * n_steps.
   double learning_rate = 1e-3;    ///< Adam step size at the start.
   bool anneal_lr = true;          ///< Linear decay of the learning rate to 0 over the run.
-  double gamma = 0.98;            ///< Discount factor.
+  double gamma = 0.99;            ///< Discount factor (0.99: going the long way round a joint limit pays off; at 0.98 staying stuck is worth more).
   double gae_lambda = 0.95;       ///< GAE lambda.
   double clip_coef = 0.2;         ///< Surrogate clipping range epsilon.
   bool clip_vloss = false;        ///< Clip the value loss around the old values (by clip_coef).

@@ -1,0 +1,103 @@
+#include <armxfer/rl/checkpoint.hpp>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
+using namespace armxfer;
+namespace fs = std::filesystem;
+
+namespace {
+using E2 = Env<PlanarArm<2>, Task<Reach>>;
+using Pol2 = GaussianPolicy<Mlp<4, 16, 16, 2>>;
+using Cri2 = BasicMlp<float, Tanh, 4, 16, 16, 1>;
+
+PPOConfig small_config() {
+  PPOConfig c;
+  c.num_envs = 8;
+  c.n_steps = 16;
+  c.minibatch_size = 32;
+  c.total_timesteps = 8 * 16 * 6;
+  c.seed = 7;
+  return c;
+}
+
+fs::path temp_dir() {
+  const fs::path d = fs::temp_directory_path() / ("armxfer_ckpt_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+}  // namespace
+
+TEST_CASE("resuming from a checkpoint continues bit-identically", "[rl][io]") {
+  const fs::path dir = temp_dir();
+  const PPOConfig cfg = small_config();
+  // Uninterrupted run.
+  PPO<Pol2, Cri2> full(cfg);
+  VecEnv<E2> env_full(cfg.num_envs);
+  full.learn(env_full);
+  // Interrupted after 3 iterations, saved, reloaded, finished.
+  PPO<Pol2, Cri2> part(cfg);
+  VecEnv<E2> env_part(cfg.num_envs);
+  part.learn(env_part, [](const IterationLog& l) { return l.iteration < 3; });
+  REQUIRE(part.iteration() == 3);
+  save_checkpoint(dir / "c.ckpt", part, env_part);
+  auto loaded = load_checkpoint<Pol2, Cri2, E2>(dir / "c.ckpt");
+  loaded.ppo.learn(loaded.env);
+  CHECK(loaded.ppo.iteration() == full.iteration());
+  CHECK(loaded.ppo.policy().net.params() == full.policy().net.params());
+  CHECK(loaded.ppo.policy().log_std == full.policy().log_std);
+  CHECK(loaded.ppo.critic().params() == full.critic().params());
+  CHECK(loaded.env.observations() == env_full.observations());
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a checkpoint of another arm or task, a corrupt or a truncated one is refused", "[rl][io]") {
+  const fs::path dir = temp_dir();
+  const PPOConfig cfg = small_config();
+  PPO<Pol2, Cri2> ppo(cfg);
+  VecEnv<E2> env(cfg.num_envs);
+  ppo.iterate(env);
+  save_checkpoint(dir / "c.ckpt", ppo, env);
+  using E3 = Env<PlanarArm<3>, Task<Reach>>;
+  using Pol3 = GaussianPolicy<Mlp<5, 16, 16, 3>>;
+  using Cri3 = BasicMlp<float, Tanh, 5, 16, 16, 1>;
+  CHECK_THROWS_WITH((load_checkpoint<Pol3, Cri3, E3>(dir / "c.ckpt")),
+                    Catch::Contains("shape mismatch") && Catch::Contains("arm=2") && Catch::Contains("arm=3"));
+  using P2 = Env<PlanarArm<2>, Task<Push>>;
+  using PolP = GaussianPolicy<Mlp<10, 16, 16, 2>>;
+  using CriP = BasicMlp<float, Tanh, 10, 16, 16, 1>;
+  CHECK_THROWS_WITH((load_checkpoint<PolP, CriP, P2>(dir / "c.ckpt")), Catch::Contains("task=push"));
+  // Flip one byte in the body.
+  Bytes bytes = read_file_bytes(dir / "c.ckpt");
+  Bytes bad = bytes;
+  bad[bad.size() / 2] ^= std::byte{0x40};
+  write_file_atomic(dir / "bad.ckpt", bad);
+  CHECK_THROWS_WITH((load_checkpoint<Pol2, Cri2, E2>(dir / "bad.ckpt")), Catch::Contains("checksum"));
+  Bytes cut(bytes.begin(), bytes.begin() + long(bytes.size() * 2 / 3));
+  write_file_atomic(dir / "cut.ckpt", cut);
+  CHECK_THROWS_WITH((load_checkpoint<Pol2, Cri2, E2>(dir / "cut.ckpt")), Catch::Contains("truncated"));
+  CHECK_NOTHROW(load_checkpoint<Pol2, Cri2, E2>(dir / "c.ckpt"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("results are identical whatever the thread count", "[rl]") {
+  PPOConfig c1 = small_config();
+  c1.threads = 1;
+  PPOConfig c2 = c1;
+  c2.threads = 2;
+  PPOConfig c4 = c1;
+  c4.threads = 4;
+  auto run = [](const PPOConfig& c) -> Eigen::VectorXf {
+    PPO<Pol2, Cri2> ppo(c);
+    VecEnv<E2> env(c.num_envs);
+    ppo.learn(env);
+    return ppo.policy().net.params();
+  };
+  const auto p1 = run(c1);
+  CHECK(run(c2) == p1);
+  CHECK(run(c4) == p1);
+  PPOConfig other = c1;
+  other.seed = 8;
+  CHECK(run(other) != p1);
+}
