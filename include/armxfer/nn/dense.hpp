@@ -1,0 +1,343 @@
+#pragma once
+/// @file
+/// @brief `Dense<Scalar, In, Out>`: an affine layer `y = W x + b` viewing external buffers.
+///
+/// Batches are column-wise: an input batch is `In x B`, one column per sample; the output is
+/// `Out x B`. The layer owns no memory: its weight (`Out x In`, column-major) and bias (`Out`) are
+/// `Eigen::Map` views into a flat parameter buffer owned by the caller, laid out as
+/// `[W (column-major), b]`, and their gradients are views of the same layout into a flat gradient
+/// buffer. Copying a `Dense` copies the views, not the numbers.
+///
+/// Products over a batch are Eigen matrix products (`.noalias()`; GEMM, or for skinny shapes
+/// Eigen's lazy or matrix-vector products, which are faster there), issued in tiles small enough
+/// that Eigen's packing buffers stay on the stack: a forward or backward pass allocates no heap
+/// memory whatever the batch size.
+#include <algorithm>
+#include <armxfer/core/types.hpp>
+#include <armxfer/core/random.hpp>
+#include <armxfer/nn/activation.hpp>
+#include <armxfer/nn/init.hpp>
+#include <Eigen/Core>
+
+namespace armxfer {
+
+namespace detail {
+
+/// Largest number of elements of one of Eigen's GEMM packing buffers that we let a product need:
+/// half of Eigen's stack-allocation limit, so that the buffers are `alloca`ed, never `malloc`ed.
+template <class Scalar>
+inline constexpr Index gemm_tile_elements =
+    std::max<Index>(Index(EIGEN_STACK_ALLOCATION_LIMIT) / (2 * Index(sizeof(Scalar))), 256);
+
+/// Dimensions at or below which a product is not handed to Eigen's GEMM, which is slow for
+/// skinny shapes: a depth this small uses the coefficient-based (lazy) product, this few rows or
+/// columns one matrix-vector product per row or column. Measured on AVX-512 (float, 64-wide
+/// layers): 1.3x to 5x faster than GEMM for the input, output and gradient products of
+/// low-dimensional layers.
+inline constexpr Index skinny_product_dim = 4;
+
+/// Whether a compile-time dimension may be at most `skinny_product_dim` at run time.
+constexpr bool may_be_skinny(int compile_time_dim) noexcept {
+  return compile_time_dim == Eigen::Dynamic || compile_time_dim <= skinny_product_dim;
+}
+
+/// `dst (+)= lhs * rhs` for one tile, with the kernel chosen by its shape. The compile-time
+/// sizes of the untiled operands (`M`, `K`, `N`) prune kernels that can never be chosen.
+template <bool Accumulate, int M, int K, int N, class Dst, class Lhs, class Rhs>
+void product_kernel(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
+  const Index m = lhs.rows();
+  const Index k = lhs.cols();
+  const Index n = rhs.cols();
+  if constexpr (may_be_skinny(K)) {
+    if (k <= skinny_product_dim) {
+      if constexpr (Accumulate) {
+        dst.noalias() += lhs.lazyProduct(rhs);
+      } else {
+        dst.noalias() = lhs.lazyProduct(rhs);
+      }
+      return;
+    }
+  }
+  if constexpr (may_be_skinny(M)) {
+    if (m <= skinny_product_dim) {
+      for (Index i = 0; i < m; ++i) {
+        if constexpr (Accumulate) {
+          dst.row(i).noalias() += lhs.row(i) * rhs;
+        } else {
+          dst.row(i).noalias() = lhs.row(i) * rhs;
+        }
+      }
+      return;
+    }
+  }
+  if constexpr (may_be_skinny(N)) {
+    if (n <= skinny_product_dim) {
+      for (Index j = 0; j < n; ++j) {
+        if constexpr (Accumulate) {
+          dst.col(j).noalias() += lhs * rhs.col(j);
+        } else {
+          dst.col(j).noalias() = lhs * rhs.col(j);
+        }
+      }
+      return;
+    }
+  }
+  if constexpr (Accumulate) {
+    dst.noalias() += lhs * rhs;
+  } else {
+    dst.noalias() = lhs * rhs;
+  }
+}
+
+/// The number of batch columns a layer processes at a time, so that one chunk of its input,
+/// output and gradients stays in cache between the steps of a pass.
+inline constexpr Index batch_chunk = 256;
+
+/// Calls `f(first_column, num_columns)` for consecutive chunks of at most `batch_chunk` columns
+/// covering `cols` columns.
+template <class F>
+void for_each_chunk(Index cols, F&& f) {
+  for (Index j0 = 0; j0 < cols; j0 += batch_chunk) f(j0, std::min(batch_chunk, cols - j0));
+}
+
+/// `dst (+)= lhs * rhs`, split into sub-products whose depth times rows and depth times columns
+/// are at most `gemm_tile_elements`, which bounds Eigen's packing buffers (`kc * mc`, `kc * nc`)
+/// and matrix-vector temporaries, so that they stay on the stack. With `Accumulate` false, `dst`
+/// is overwritten. `dst` must already have its final size and must not alias `lhs` or `rhs`.
+template <bool Accumulate, class Dst, class Lhs, class Rhs>
+void tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
+  using Scalar = typename Dst::Scalar;
+  constexpr int M = Lhs::RowsAtCompileTime;
+  constexpr int K = Lhs::ColsAtCompileTime;
+  constexpr int N = Rhs::ColsAtCompileTime;
+  constexpr Index budget = gemm_tile_elements<Scalar>;
+  const Index m = lhs.rows();
+  const Index k = lhs.cols();
+  const Index n = rhs.cols();
+  if (m == 0 || n == 0) return;
+  if (k == 0) {
+    if constexpr (!Accumulate) dst.setZero();
+    return;
+  }
+  const Index kt = std::min<Index>(k, 256);
+  const Index mt = std::max<Index>(1, std::min<Index>(m, budget / kt));
+  const Index nt = std::max<Index>(1, std::min<Index>(n, budget / kt));
+  if (kt == k && mt == m && nt == n) {  // one product: the common case for small layers
+    product_kernel<Accumulate, M, K, N>(dst, lhs, rhs);
+    return;
+  }
+  for (Index k0 = 0; k0 < k; k0 += kt) {
+    const Index kk = std::min(kt, k - k0);
+    for (Index j0 = 0; j0 < n; j0 += nt) {
+      const Index nn = std::min(nt, n - j0);
+      for (Index i0 = 0; i0 < m; i0 += mt) {
+        const Index mm = std::min(mt, m - i0);
+        if (Accumulate || k0 > 0) {
+          product_kernel<true, M, K, N>(dst.block(i0, j0, mm, nn), lhs.block(i0, k0, mm, kk),
+                                        rhs.block(k0, j0, kk, nn));
+        } else {
+          product_kernel<false, M, K, N>(dst.block(i0, j0, mm, nn), lhs.block(i0, k0, mm, kk),
+                                         rhs.block(k0, j0, kk, nn));
+        }
+      }
+    }
+  }
+}
+
+}  // namespace detail
+
+/// @brief An affine layer `y = W x + b` with `W` of size `Out x In`, over external buffers.
+///
+/// @tparam ScalarT the floating-point type.
+/// @tparam In the input dimension.
+/// @tparam Out the output dimension.
+template <class ScalarT, int In, int Out>
+class Dense {
+  static_assert(In > 0 && Out > 0, "Dense: In and Out must be positive");
+
+ public:
+  /// @brief The floating-point type.
+  using Scalar = ScalarT;
+  /// @brief The input dimension.
+  static constexpr int in_dim = In;
+  /// @brief The output dimension.
+  static constexpr int out_dim = Out;
+  /// @brief The number of weights, `Out * In`.
+  static constexpr int num_weights = In * Out;
+  /// @brief The number of parameters, `Out * In + Out` (weights first, then biases).
+  static constexpr int num_params = In * Out + Out;
+
+  /// @brief The weight matrix type (`Out x In`, column-major; a single row is stored row-major,
+  /// which is the same memory layout).
+  using Weight = Eigen::Matrix<Scalar, Out, In>;
+  /// @brief The bias vector type.
+  using Bias = Vector<Scalar, Out>;
+  /// @brief A mutable view of a weight matrix in a flat buffer.
+  using WeightMap = Eigen::Map<Weight>;
+  /// @brief A read-only view of a weight matrix in a flat buffer.
+  using ConstWeightMap = Eigen::Map<const Weight>;
+  /// @brief A mutable view of a bias vector in a flat buffer.
+  using BiasMap = Eigen::Map<Bias>;
+  /// @brief A read-only view of a bias vector in a flat buffer.
+  using ConstBiasMap = Eigen::Map<const Bias>;
+  /// @brief An output batch, `Out x B`.
+  using OutputBatch = Eigen::Matrix<Scalar, Out, Eigen::Dynamic>;
+  /// @brief An input batch, `In x B`.
+  using InputBatch = Eigen::Matrix<Scalar, In, Eigen::Dynamic>;
+
+  /// @brief A layer viewing nothing; call `rebind` before use.
+  Dense() = default;
+
+  /// @brief A layer viewing `num_params` parameters at `params` and their gradients at `grads`.
+  /// @param params the first of `num_params` parameters `[W (column-major), b]`.
+  /// @param grads the first of `num_params` gradient entries, same layout.
+  Dense(Scalar* params, Scalar* grads) noexcept : params_(params), grads_(grads) {}
+
+  /// @brief Fills `W` with an orthogonal matrix scaled by `gain` and sets `b = 0`.
+  /// @param rng the random stream (see `fill_orthogonal`).
+  /// @param gain the scale of the orthogonal matrix.
+  void init_orthogonal(Rng& rng, Scalar gain) {
+    fill_orthogonal(weight(), rng, static_cast<double>(gain));
+    bias().setZero();
+  }
+
+  /// @brief Points the views at new buffers.
+  /// @param params the first of `num_params` parameters `[W (column-major), b]`.
+  /// @param grads the first of `num_params` gradient entries, same layout.
+  void rebind(Scalar* params, Scalar* grads) noexcept {
+    params_ = params;
+    grads_ = grads;
+  }
+
+  /// @brief The weight matrix `W`.
+  [[nodiscard]] WeightMap weight() noexcept { return WeightMap(params_); }
+  /// @brief The weight matrix `W` (read-only).
+  [[nodiscard]] ConstWeightMap weight() const noexcept { return ConstWeightMap(params_); }
+  /// @brief The bias `b`.
+  [[nodiscard]] BiasMap bias() noexcept { return BiasMap(params_ + num_weights); }
+  /// @brief The bias `b` (read-only).
+  [[nodiscard]] ConstBiasMap bias() const noexcept { return ConstBiasMap(params_ + num_weights); }
+  /// @brief The accumulated gradient `dL/dW`.
+  [[nodiscard]] WeightMap weight_grad() noexcept { return WeightMap(grads_); }
+  /// @brief The accumulated gradient `dL/dW` (read-only).
+  [[nodiscard]] ConstWeightMap weight_grad() const noexcept { return ConstWeightMap(grads_); }
+  /// @brief The accumulated gradient `dL/db`.
+  [[nodiscard]] BiasMap bias_grad() noexcept { return BiasMap(grads_ + num_weights); }
+  /// @brief The accumulated gradient `dL/db` (read-only).
+  [[nodiscard]] ConstBiasMap bias_grad() const noexcept { return ConstBiasMap(grads_ + num_weights); }
+
+  /// @brief The first parameter viewed.
+  [[nodiscard]] Scalar* param_data() const noexcept { return params_; }
+  /// @brief The first gradient entry viewed.
+  [[nodiscard]] Scalar* grad_data() const noexcept { return grads_; }
+
+  /// @brief `y = Act(W x + b)` over a batch, without allocating (`y` is resized if it is a
+  /// matrix of the wrong size, which allocates).
+  /// @tparam Act the activation applied in place to the result (default `Identity`).
+  /// @param x the input batch, `In x B` (any storage order or expression).
+  /// @param y the output batch, `Out x B` (a matrix or a writable block), must not alias `x`.
+  template <class Act = Identity, class DerivedX, class DerivedY>
+  void forward(const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<DerivedY>& y) const {
+    check_rows<In>(x);
+    auto& out = detail::writable(y);
+    out.resize(Out, x.cols());
+    if constexpr (DerivedX::ColsAtCompileTime != Eigen::Dynamic) {
+      forward_chunk<Act>(x.derived(), out);
+    } else {
+      detail::for_each_chunk(x.cols(), [&](Index j0, Index nb) {
+        forward_chunk<Act>(x.derived().middleCols(j0, nb), out.middleCols(j0, nb));
+      });
+    }
+  }
+
+  /// @brief `W x + b` over a batch, returned by value (allocates; see the two-argument overload).
+  /// @param x the input batch, `In x B`.
+  template <class DerivedX>
+  [[nodiscard]] Eigen::Matrix<Scalar, Out, DerivedX::ColsAtCompileTime> forward(
+      const Eigen::MatrixBase<DerivedX>& x) const {
+    Eigen::Matrix<Scalar, Out, DerivedX::ColsAtCompileTime> y(Out, x.cols());
+    forward(x, y);
+    return y;
+  }
+
+  /// @brief Accumulates `dL/dW += dy x^T` and `dL/db += sum_columns(dy)`.
+  /// @param x the input batch of the forward pass, `In x B`.
+  /// @param dy the gradient with respect to the layer's (pre-activation) output, `Out x B`.
+  template <class DerivedX, class DerivedG>
+  void accumulate_grads(const Eigen::MatrixBase<DerivedX>& x,
+                        const Eigen::MatrixBase<DerivedG>& dy) {
+    check_rows<In>(x);
+    check_rows<Out>(dy);
+    eigen_assert(x.cols() == dy.cols());
+    auto dw = weight_grad();
+    detail::tiled_product<true>(dw, dy.derived(), x.derived().transpose());
+    bias_grad() += dy.rowwise().sum();
+  }
+
+  /// @brief `dx = W^T dy`: the gradient with respect to the input (does not touch the
+  /// accumulated gradients).
+  /// @param dy the gradient with respect to the layer's (pre-activation) output, `Out x B`.
+  /// @param dx the input gradient, `In x B` (resized if it is a matrix), must not alias `dy`.
+  template <class DerivedG, class DerivedDX>
+  void input_grad(const Eigen::MatrixBase<DerivedG>& dy,
+                  const Eigen::MatrixBase<DerivedDX>& dx) const {
+    check_rows<Out>(dy);
+    auto& out = detail::writable(dx);
+    out.resize(In, dy.cols());
+    detail::tiled_product<false>(out, weight().transpose(), dy.derived());
+  }
+
+  /// @brief The backward pass: accumulates `dL/dW`, `dL/db` and writes `dx = W^T dy`.
+  /// @param x the input batch of the forward pass, `In x B`.
+  /// @param dy the gradient with respect to the layer's (pre-activation) output, `Out x B`.
+  /// @param dx the input gradient, `In x B` (resized if it is a matrix).
+  template <class DerivedX, class DerivedG, class DerivedDX>
+  void backward(const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<DerivedG>& dy,
+                const Eigen::MatrixBase<DerivedDX>& dx) {
+    auto& out = detail::writable(dx);
+    out.resize(In, dy.cols());
+    eigen_assert(x.cols() == dy.cols());
+    if constexpr (DerivedG::ColsAtCompileTime != Eigen::Dynamic) {
+      accumulate_grads(x, dy);
+      input_grad(dy, out);
+    } else {
+      detail::for_each_chunk(dy.cols(), [&](Index j0, Index nb) {  // dy's chunk stays in cache
+        const auto dys = dy.derived().middleCols(j0, nb);
+        accumulate_grads(x.derived().middleCols(j0, nb), dys);
+        input_grad(dys, out.middleCols(j0, nb));
+      });
+    }
+  }
+
+  /// @brief The backward pass, returning `dx = W^T dy` by value (allocates).
+  /// @param x the input batch of the forward pass, `In x B`.
+  /// @param dy the gradient with respect to the layer's (pre-activation) output, `Out x B`.
+  template <class DerivedX, class DerivedG>
+  [[nodiscard]] Eigen::Matrix<Scalar, In, DerivedG::ColsAtCompileTime> backward(
+      const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<DerivedG>& dy) {
+    Eigen::Matrix<Scalar, In, DerivedG::ColsAtCompileTime> dx(In, dy.cols());
+    backward(x, dy, dx);
+    return dx;
+  }
+
+ private:
+  template <class Act, class X, class Y>
+  void forward_chunk(const X& x, Y&& y) const {
+    detail::tiled_product<false>(y, weight(), x);
+    y.colwise() += bias();
+    Act::forward(y);
+  }
+
+  template <int Rows, class Derived>
+  static void check_rows(const Eigen::MatrixBase<Derived>& m) {
+    static_assert(Derived::RowsAtCompileTime == Eigen::Dynamic || Derived::RowsAtCompileTime == Rows,
+                  "Dense: the batch has the wrong number of rows");
+    eigen_assert(m.rows() == Rows);
+    static_cast<void>(m);
+  }
+
+  Scalar* params_ = nullptr;
+  Scalar* grads_ = nullptr;
+};
+
+}  // namespace armxfer
