@@ -21,7 +21,7 @@ using Vector = Eigen::Matrix<Scalar, N, 1>;
 /// A batch of `Rows`-vectors, one column per sample. Row-major storage, so each row (one
 /// coordinate across the whole batch) is contiguous and vectorizes across samples.
 template <class Scalar, int Rows>
-using Batch = Eigen::Matrix<Scalar, Rows, Eigen::Dynamic, (Rows == 1 ? Eigen::ColMajor : Eigen::RowMajor)>;
+using Batch = Eigen::Matrix<Scalar, Rows, Eigen::Dynamic, Eigen::RowMajor>;
 
 /// A batch of scalars (one per sample), stored contiguously.
 template <class Scalar>

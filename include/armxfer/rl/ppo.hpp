@@ -227,21 +227,23 @@ class PPO {
     return p;
   }
 
-  /// Runs iterations on `env` until `config.total_timesteps` (or the callback says stop).
+  /// Runs iterations on `env` (a `VecEnv`) until `config.total_timesteps` (or the callback says stop).
   /// `env` must have `num_envs` environments; it is reset with a seed derived from `config.seed`
   /// on the first iteration. Throws `NumericalError` naming the iteration on a NaN or infinity.
-  template <class E>
-  void learn(VecEnv<E>& env, const Callback& on_iteration = {}) {
+  template <class V>
+  void learn(V& env, const Callback& on_iteration = {}) {
     while (iteration_ < cfg_.num_iterations()) {
       const IterationLog log = iterate(env);
       if (on_iteration && !on_iteration(log)) break;
     }
   }
 
-  /// One rollout of `n_steps` on every environment, then the PPO update.
-  template <class E>
-  IterationLog iterate(VecEnv<E>& env) {
-    static_assert(E::obs_dim == obs_dim && E::act_dim == act_dim,
+  /// One rollout of `n_steps` on every environment, then the PPO update. `V` is a `VecEnv` (or
+  /// any batched environment with its interface: reset, step, observations, rewards, truncated,
+  /// episode_done, final_observation, last_episode, size).
+  template <class V>
+  IterationLog iterate(V& env) {
+    static_assert(V::obs_dim == obs_dim && V::act_dim == act_dim,
                   "PPO::iterate: the environment's obs_dim/act_dim differ from the policy's");
     require(env.size() == cfg_.num_envs, "PPO::iterate: env.size()", env.size(),
             concat("must equal ppo.num_envs = ", cfg_.num_envs));
@@ -411,8 +413,8 @@ class PPO {
     pool_ = std::make_unique<ThreadPool>(cfg_.threads);
   }
 
-  template <class E>
-  void collect(VecEnv<E>& env) {
+  template <class V>
+  void collect(V& env) {
     const Index B = cfg_.num_envs, T = cfg_.n_steps;
     const Scalar gamma = Scalar(cfg_.gamma);
     const Vector<Scalar, act_dim> std_dev = policy_.log_std.array().exp().matrix();
