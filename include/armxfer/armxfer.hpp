@@ -2,13 +2,18 @@
 /// @file
 /// @brief Umbrella header: includes every layer of armxfer.
 ///
-/// Include this for everything, or the individual headers (`<armxfer/core/random.hpp>`, ...) to
-/// keep compile times down. Each layer with a folder umbrella header (`<layer>/<layer>.hpp`) is
-/// included through it; core, which has none, header by header.
-#include <armxfer/core/concepts.hpp>
-#include <armxfer/core/error.hpp>
-#include <armxfer/core/math.hpp>
-#include <armxfer/core/random.hpp>
+/// Include this for everything, or the individual headers (`<armxfer/env/vec_env.hpp>`, ...) to
+/// keep compile times down.
+#include <armxfer/core/core.hpp>
+#include <armxfer/core/parallel.hpp>
 #include <armxfer/core/reflect.hpp>
-#include <armxfer/core/types.hpp>
 #include <armxfer/kinematics/kinematics.hpp>
+#include <armxfer/env/env.hpp>
+#include <armxfer/env/render.hpp>
+#include <armxfer/env/scripted.hpp>
+#include <armxfer/env/vec_env.hpp>
+#include <armxfer/io/io.hpp>
+#include <armxfer/nn/nn.hpp>
+#include <armxfer/rl/checkpoint.hpp>
+#include <armxfer/rl/evaluate.hpp>
+#include <armxfer/rl/train.hpp>
