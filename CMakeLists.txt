@@ -30,10 +30,10 @@ option(ARMXFER_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
 # -fno-math-errno lets sqrt vectorize (armxfer never reads errno).
 add_library(armxfer_project_options INTERFACE)
 target_compile_options(armxfer_project_options INTERFACE -ffp-contract=off -fno-math-errno -Wall -Wextra -Wpedantic)
-# GCC 12.0-12.2 floods -march=native AVX-512 builds with false -Wmaybe-uninitialized warnings from
+# GCC 12.0-12.2 floods -march=native AVX-512 builds with false (maybe-)uninitialized warnings from
 # its own intrinsics headers (GCC bug 105593, fixed in 12.3).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 12.3)
-  target_compile_options(armxfer_project_options INTERFACE -Wno-maybe-uninitialized)
+  target_compile_options(armxfer_project_options INTERFACE -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 target_link_libraries(armxfer_project_options INTERFACE armxfer::armxfer)
 
