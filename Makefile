@@ -21,12 +21,14 @@ study: build
 # Builds and runs every test: Release first, then under ASan + UBSan.
 test: test-release test-sanitize
 
-test-release: build
+test-release: bootstrap
+	cmake --preset release
+	cmake --build --preset release -j $(JOBS) --target armxfer_tests
 	ctest --preset release
 
 test-sanitize: bootstrap
 	cmake --preset sanitize
-	cmake --build --preset sanitize -j $(JOBS)
+	cmake --build --preset sanitize -j $(JOBS) --target armxfer_tests
 	ctest --preset sanitize
 
 bench: build

@@ -1,6 +1,11 @@
 # One Catch2 executable per library layer, mirroring include/armxfer/<layer>/.
 include(Catch)
 add_library(armxfer_catch_main OBJECT catch_main.cpp)
+# `cmake --build ... --target armxfer_tests` builds exactly what ctest needs (used by `make test`).
+add_custom_target(armxfer_tests)
+if(TARGET armxfer_cli)
+  add_dependencies(armxfer_tests armxfer_cli)
+endif()
 target_link_libraries(armxfer_catch_main PUBLIC Catch2::Catch2)
 
 foreach(layer core kinematics env nn rl transfer eval io)
@@ -10,6 +15,7 @@ foreach(layer core kinematics env nn rl transfer eval io)
     target_link_libraries(test_${layer} PRIVATE armxfer_project_options Catch2::Catch2 Threads::Threads)
     target_compile_definitions(test_${layer} PRIVATE ARMXFER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                ARMXFER_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    add_dependencies(armxfer_tests test_${layer})
     catch_discover_tests(test_${layer} TEST_PREFIX "${layer}/" PROPERTIES LABELS ${layer})
   endif()
 endforeach()
