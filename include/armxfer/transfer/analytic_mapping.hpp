@@ -1,0 +1,264 @@
+#pragma once
+/// @file
+/// @brief `AnalyticMapping<SrcArm, DstArm>`: the oracle mapping between two planar arms, from
+/// their kinematics (no data).
+///
+/// With N source joints, M target joints, reaches R_s and R_d, and joints in the observation's
+/// normalised units (`q / pi`):
+/// - `T_s(q_d) = IK_s(FK_d(q_d) R_s / R_d)`: the source configuration whose end effector is at the
+///   same point in units of the reach. The inverse-kinematics branch follows the **elbow rule**:
+///   the elbow sign is the sign of the target arm's total curl `sum(q_d[1..])` (zero counts as
+///   positive, the branch every episode starts on). For N = 2 that is the closed form on that
+///   branch; for N >= 3 it is `PlanarArm::inverse_kinematics(p, elbow)` (the uniform curl, refined
+///   by damped least squares).
+/// - `T_a(a_s, q_d)`: the target action moving the end effector by the same displacement (in
+///   units of the reach) as `a_s` moves the source's at `T_s(q_d)`, both arms using the same
+///   `dq_max`: `a_d = J_d^+ v + n` with `v = (R_d / R_s) J_s a_s`, where
+///   - `J_d^+ = J_d^T (J_d J_d^T + lambda^2 I)^-1` is the damped pseudo-inverse; `lambda` is 0
+///     away from singularities and grows as the smallest singular value w of `J_d / R_d` falls
+///     below `singular_threshold`: `lambda^2 = (1 - (w / threshold)^2) (damping R_d)^2`;
+///   - a joint at its limit (+-pi) that the solution would push further out is locked (its
+///     Jacobian column removed) and the others re-solved, as the environment would clamp it;
+///   - `n = g (d - J_d^+ J_d d)` (g = `nullspace_gain`) is a null-space term: `d` moves the target
+///     towards `T_s^-1` of the source's predicted next pose `q_s + dq_max a_s` (elbow rule read on
+///     that pose). It does not change the end-effector displacement, and lets the target follow
+///     the source through a change of elbow branch at the straight pose, where the plain
+///     pseudo-inverse stalls against the singularity. It is capped at `max |a_s|` (so a zero
+///     action maps to zero) and scaled so that `a_d` stays in [-1, 1] without scaling the
+///     end-effector part.
+///   When the end-effector part alone leaves [-1, 1], it is scaled down so its largest entry is 1
+///   (`clip_to_unit_box`, which keeps the direction) and `n` is dropped. Measured with
+///   `ScriptedPush<2>` on `Env<PlanarArm<3>, Task<Push>>` (500 episodes, seeds 12 and 99):
+///   success 0.94 / 0.93 with g = 0 and no limit locking, 0.97 / 0.95 with both.
+/// - `T_s^-1` (`unmap_joints`) and `T_a^-1` (`unmap_action`): the same with the roles swapped (the
+///   elbow rule reads the source arm's curl).
+///
+/// **Continuity.** Along a smooth target trajectory `T_s` is continuous wherever the elbow rule
+/// keeps its sign; where the target's curl changes sign, both source branches coincide only if
+/// the arm passes through the straight pose (|p| = R). For M >= 3 a target can change its curl
+/// sign away from that pose (e.g. `q = (0, 0.5, -0.5)`), and no stateless branch rule can be
+/// continuous everywhere; `map_joints_near` keeps the branch of a previous source configuration
+/// instead. The source base angle also wraps at +-pi (the joint limits) as the environment's does.
+#include <armxfer/core/error.hpp>
+#include <armxfer/core/math.hpp>
+#include <armxfer/core/types.hpp>
+#include <armxfer/kinematics/planar_arm.hpp>
+#include <armxfer/transfer/arm_mapping.hpp>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+namespace armxfer {
+
+/// Settings of `AnalyticMapping`. Lengths are in units of the arm's reach.
+struct AnalyticMappingOptions {
+  double singular_threshold = 0.05;  ///< Smallest singular value of J / R below which `T_a` is damped.
+  double damping = 0.05;             ///< Largest damping lambda / R, reached at a singular pose.
+  double nullspace_gain = 0.5;       ///< Gain of `T_a`'s null-space term (0: plain damped pseudo-inverse).
+  double dq_max = 0.1;               ///< Joint increment (rad) of a unit action of both arms (the tasks' `dq_max`).
+  IkOptions ik{};                    ///< Inverse-kinematics settings (N >= 3 arms).
+
+  /// Throws `std::invalid_argument` naming the first bad field.
+  void validate() const {
+    require_non_negative("analytic_mapping.singular_threshold", singular_threshold);
+    require_non_negative("analytic_mapping.damping", damping);
+    require(std::isfinite(nullspace_gain) && nullspace_gain >= 0 && nullspace_gain <= 1, "analytic_mapping.nullspace_gain",
+            nullspace_gain, "must be in [0, 1]");
+    require_positive("analytic_mapping.dq_max", dq_max);
+    require_positive("analytic_mapping.ik.tolerance", ik.tolerance);
+    require(ik.max_iterations >= 0, "analytic_mapping.ik.max_iterations", ik.max_iterations, "must be >= 0");
+    require_non_negative("analytic_mapping.ik.damping", ik.damping);
+  }
+};
+
+/// The oracle mapping between a source arm (`SrcArm`, N joints) and a target arm (`DstArm`, M
+/// joints), any N, M >= 2; models `ArmMapping`. See this file's description for the formulas,
+/// the branch rule and where it is continuous.
+template <class SrcArm, class DstArm>
+class AnalyticMapping {
+  static_assert(std::is_same_v<typename SrcArm::scalar_type, typename DstArm::scalar_type>,
+                "AnalyticMapping<SrcArm, DstArm>: both arms must use the same scalar type");
+
+ public:
+  using source_arm = SrcArm;                        ///< The arm the policy was trained on.
+  using target_arm = DstArm;                        ///< The arm the policy is transferred to.
+  using Scalar = typename DstArm::scalar_type;      ///< Scalar type.
+  static constexpr int src_dof = SrcArm::dof;       ///< N.
+  static constexpr int dst_dof = DstArm::dof;       ///< M.
+  using SrcJoints = Vector<Scalar, src_dof>;        ///< Normalised source joints `q / pi`.
+  using DstJoints = Vector<Scalar, dst_dof>;        ///< Normalised target joints `q / pi`.
+  using SrcAction = Vector<Scalar, src_dof>;        ///< Source action in [-1, 1]^N.
+  using DstAction = Vector<Scalar, dst_dof>;        ///< Target action in [-1, 1]^M.
+  using Options = AnalyticMappingOptions;           ///< Settings.
+
+  /// The mapping between `src` and `dst` (defaults: equal links of reach 1); throws
+  /// `std::invalid_argument` for bad options.
+  explicit AnalyticMapping(SrcArm src = SrcArm::uniform(), DstArm dst = DstArm::uniform(), Options opt = {})
+      : src_(src), dst_(dst), opt_(opt) {
+    opt_.validate();
+  }
+
+  /// `T_s`: the source joints (normalised) whose end effector matches target joints `q_dst`.
+  [[nodiscard]] SrcJoints map_joints(const DstJoints& q_dst) const {
+    return transfer_joints(dst_, src_, q_dst);
+  }
+
+  /// `T_s` keeping the branch of `q_src_prev` (normalised): damped least squares warm-started
+  /// from it (N >= 3), or the closed-form branch nearer to it (N = 2). Continuous along a
+  /// trajectory when called with the previous result.
+  [[nodiscard]] SrcJoints map_joints_near(const DstJoints& q_dst, const SrcJoints& q_src_prev) const {
+    return transfer_joints_near(dst_, src_, q_dst, q_src_prev);
+  }
+
+  /// `T_s^-1`: the target joints (normalised) whose end effector matches source joints `q_src`.
+  [[nodiscard]] DstJoints unmap_joints(const SrcJoints& q_src) const { return transfer_joints(src_, dst_, q_src); }
+
+  /// `T_a`: the target action moving the end effector as `a_src` moves the source's, at target
+  /// joints `q_dst` (the source arm at `map_joints(q_dst)`).
+  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst) const {
+    return map_action(a_src, q_dst, map_joints(q_dst));
+  }
+
+  /// `T_a` with the source joints `q_src = map_joints(q_dst)` already known (saves one IK).
+  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src) const {
+    return transfer_action(src_, dst_, a_src, q_src, q_dst);
+  }
+
+  /// `T_a^-1`: the source action moving the end effector as `a_dst` moves the target's, at source
+  /// joints `q_src` (the target arm at `unmap_joints(q_src)`).
+  [[nodiscard]] SrcAction unmap_action(const DstAction& a_dst, const SrcJoints& q_src) const {
+    return transfer_action(dst_, src_, a_dst, unmap_joints(q_src), q_src);
+  }
+
+  /// The elbow branch the rule picks for configuration `q` (rad) of any arm: the sign of
+  /// `sum(q[1..])`, zero counting as positive.
+  template <int K>
+  [[nodiscard]] static Elbow elbow_of(const Vector<Scalar, K>& q) noexcept {
+    return q.template tail<K - 1>().sum() >= Scalar(0) ? Elbow::positive : Elbow::negative;
+  }
+
+  /// The source arm.
+  [[nodiscard]] const SrcArm& source() const noexcept { return src_; }
+  /// The target arm.
+  [[nodiscard]] const DstArm& target() const noexcept { return dst_; }
+  /// The settings.
+  [[nodiscard]] const Options& options() const noexcept { return opt_; }
+
+ private:
+  template <class From, class To>
+  Vector<Scalar, To::dof> transfer_joints(const From& from, const To& to, const Vector<Scalar, From::dof>& qn) const {
+    const typename From::Configuration q = qn * pi_v<Scalar>;
+    const typename To::Point p = from.end_effector(q) * (to.reach() / from.reach());
+    return to.inverse_kinematics(p, elbow_of<From::dof>(q), opt_.ik).q / pi_v<Scalar>;
+  }
+
+  template <class From, class To>
+  Vector<Scalar, To::dof> transfer_joints_near(const From& from, const To& to, const Vector<Scalar, From::dof>& qn,
+                                               const Vector<Scalar, To::dof>& prev_n) const {
+    const typename From::Configuration q = qn * pi_v<Scalar>;
+    const typename To::Point p = from.end_effector(q) * (to.reach() / from.reach());
+    const typename To::Configuration prev = prev_n * pi_v<Scalar>;
+    if constexpr (To::dof == 2) {
+      const auto a = to.inverse_kinematics(p, Elbow::positive, opt_.ik).q;
+      const auto b = to.inverse_kinematics(p, Elbow::negative, opt_.ik).q;
+      auto dist = [&](const typename To::Configuration& c) {
+        typename To::Configuration d = c - prev;
+        for (int i = 0; i < To::dof; ++i) d[i] = wrap_angle(d[i]);
+        return d.cwiseAbs().maxCoeff();
+      };
+      return (dist(a) <= dist(b) ? a : b) / pi_v<Scalar>;
+    } else {
+      return to.inverse_kinematics_from(p, prev, opt_.ik).q / pi_v<Scalar>;
+    }
+  }
+
+  // The damped pseudo-inverse J^T (J J^T + lambda^2 I)^-1 v of arm `to` at `q` (rad), with the
+  // adaptive damping of this file's description.
+  template <class To>
+  Vector<Scalar, To::dof> damped_solve(const To& to, const typename To::Jacobian& J, const Vector<Scalar, 2>& v) const {
+    const Eigen::Matrix<Scalar, 2, 2> A = J * J.transpose();
+    // Smallest eigenvalue of the symmetric 2x2 A = J J^T: sigma_min(J)^2.
+    const Scalar half_tr = Scalar(0.5) * (A(0, 0) + A(1, 1));
+    const Scalar h = Scalar(0.5) * (A(0, 0) - A(1, 1));
+    const Scalar lmin = std::max(Scalar(0), half_tr - std::sqrt(h * h + A(0, 1) * A(0, 1)));
+    const Scalar R = to.reach();
+    const Scalar w = std::sqrt(lmin) / R, thr = Scalar(opt_.singular_threshold);
+    Scalar lambda2 = 0;
+    if (w < thr) {
+      const Scalar f = thr > Scalar(0) ? w / thr : Scalar(1);
+      lambda2 = (Scalar(1) - f * f) * Scalar(opt_.damping * opt_.damping) * R * R;
+    }
+    const Scalar a00 = A(0, 0) + lambda2, a11 = A(1, 1) + lambda2, a01 = A(0, 1);
+    const Scalar det = a00 * a11 - a01 * a01;
+    Vector<Scalar, 2> x = Vector<Scalar, 2>::Zero();
+    // An exactly singular pose with zero damping: no motion rather than a division by zero.
+    if (det > std::numeric_limits<Scalar>::min() * Scalar(1e6)) x << (a11 * v[0] - a01 * v[1]) / det, (-a01 * v[0] + a00 * v[1]) / det;
+    return J.transpose() * x;
+  }
+
+  // Action of arm `to` at joints `q_to_n` reproducing the end-effector displacement (in reaches)
+  // of action `a` of arm `from` at joints `q_from_n`, plus the null-space term.
+  template <class From, class To>
+  Vector<Scalar, To::dof> transfer_action(const From& from, const To& to, const Vector<Scalar, From::dof>& a,
+                                          const Vector<Scalar, From::dof>& q_from_n,
+                                          const Vector<Scalar, To::dof>& q_to_n) const {
+    constexpr int K = To::dof;
+    const typename From::Configuration q_from = q_from_n * pi_v<Scalar>;
+    const typename To::Configuration q_to = q_to_n * pi_v<Scalar>;
+    const Vector<Scalar, 2> v = from.jacobian(q_from) * a * (to.reach() / from.reach());
+    // Joints at a limit that the solution would push further out are locked (their Jacobian
+    // column removed) and the rest re-solved: the environment would clamp them anyway.
+    typename To::Jacobian J = to.jacobian(q_to);
+    Vector<Scalar, K> primary = damped_solve(to, J, v);
+    for (int pass = 0; pass < K; ++pass) {
+      bool locked = false;
+      for (int i = 0; i < K; ++i) {
+        if (J.col(i).isZero(0)) continue;
+        const bool at_max = q_to[i] >= To::q_max - limit_margin && primary[i] > Scalar(0);
+        const bool at_min = q_to[i] <= To::q_min + limit_margin && primary[i] < Scalar(0);
+        if (at_max || at_min) {
+          J.col(i).setZero();
+          locked = true;
+        }
+      }
+      if (!locked) break;
+      primary = damped_solve(to, J, v);
+    }
+    const Scalar m1 = primary.cwiseAbs().maxCoeff();
+    if (opt_.nullspace_gain <= 0 || !(m1 < Scalar(1))) return clip_to_unit_box<Scalar, K>(primary);
+    // Secondary objective, in the null space of J: move towards the pose of arm `to` that
+    // corresponds (T_s^-1 or T_s, elbow rule on the *predicted* next pose of arm `from`) to where
+    // `a` takes arm `from`.
+    const Scalar dq = Scalar(opt_.dq_max);
+    const typename From::Configuration next = From::clamp_to_limits(q_from + dq * a);
+    const typename To::Point p = from.end_effector(next) * (to.reach() / from.reach());
+    const typename To::Configuration goal = to.inverse_kinematics(p, elbow_of<From::dof>(next), opt_.ik).q;
+    Vector<Scalar, K> d;
+    for (int i = 0; i < K; ++i) d[i] = J.col(i).isZero(0) ? Scalar(0) : wrap_angle(goal[i] - q_to[i]) / dq;
+    const Vector<Scalar, K> null = Scalar(opt_.nullspace_gain) * (d - damped_solve(to, J, Vector<Scalar, 2>(J * d)));
+    // The null-space term is at most as large as the source action (so a zero action maps to zero)
+    // and is scaled by the largest s in [0, 1] with |primary + s null|_inf <= 1: the end-effector
+    // part is never scaled.
+    const Scalar cap = a.cwiseAbs().maxCoeff(), mn = null.cwiseAbs().maxCoeff();
+    Scalar s = mn > cap ? cap / mn : Scalar(1);
+    for (int i = 0; i < K; ++i) {
+      if (null[i] > Scalar(0)) s = std::min(s, (Scalar(1) - primary[i]) / null[i]);
+      else if (null[i] < Scalar(0)) s = std::min(s, (Scalar(-1) - primary[i]) / null[i]);
+    }
+    return primary + std::max(Scalar(0), s) * null;
+  }
+
+  // Distance (rad) from a joint limit within which a joint counts as at the limit.
+  static constexpr Scalar limit_margin = Scalar(1e-4);
+
+  SrcArm src_;
+  DstArm dst_;
+  Options opt_;
+};
+
+static_assert(ArmMapping<AnalyticMapping<PlanarArm<2>, PlanarArm<3>>>);
+
+}  // namespace armxfer

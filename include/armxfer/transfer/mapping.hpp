@@ -1,0 +1,822 @@
+#pragma once
+/// @file
+/// @brief `Mapping<SrcArm, DstArm>`: the learned, cycle-consistent mapping between two arms
+/// (report III), fitted on aligned pairs; `MappingConfig`, `MappingReport`, `measure_mapping`.
+///
+/// Four small tanh networks (two hidden layers of `Hidden` units), in the observation's
+/// normalised units (joints `q / pi`, actions in [-1, 1]), with N source and M target joints:
+/// | network | input | output |
+/// | --- | --- | --- |
+/// | `T_s` | M target joints | N source joints |
+/// | `T_s^-1` | N source joints | M target joints |
+/// | `T_a` | N source action entries, then M target joints (zeros unless `conditioned_action`) | M target action entries |
+/// | `T_a^-1` | M target action entries, then N source joints (zeros unless `conditioned_action`) | N source action entries |
+///
+/// ## Loss (each term a mean over the batch of a squared Euclidean norm)
+/// For an aligned pair with source joints `s`, target joints `s'`, actions `a`, `a'`:
+/// Joint residuals (pair and cycle terms) are angle differences, wrapped to [-1, 1) in the
+/// normalised units (angles modulo 2 pi), and `T_s`, `T_s^-1` outputs are wrapped to [-1, 1):
+/// a joint angle near +-pi has two representations and the loss treats them as one.
+/// - **pair** (`w_pair`): `|T_s(s') - s|^2 + |T_s^-1(s) - s'|^2 + m |T_a(a, s') - a'|^2 + m |T_a^-1(a', s) - a|^2`;
+/// - **cycle** (`w_cycle`), both directions: `|T_s^-1(T_s(s')) - s'|^2 + |T_s(T_s^-1(s)) - s|^2 +
+///   |T_a^-1(T_a(a, s'), s) - a|^2 + |T_a(T_a^-1(a', s), s') - a'|^2`;
+/// - **kinematic** (`w_kinematic`, 0 = off), in units of the reach:
+///   `|FK_s(pi T_s(s')) / R_s - FK_d(pi s') / R_d|^2 + |FK_d(pi T_s^-1(s)) / R_d - FK_s(pi s) / R_s|^2 +
+///   m |J_d(pi s') T_a(a, s') / R_d - J_s(pi T_s(s')) a / R_s|^2 +
+///   m |J_s(pi s) T_a^-1(a', s) / R_s - J_d(pi T_s^-1(s)) a' / R_d|^2`,
+///   through the arms' analytic Jacobians (the gradient of the FK terms is `pi J^T e / R`). The
+///   source arm's Jacobian in the `T_a` term is taken where `T_s` puts it, as in a
+///   `Transferred` policy, so the gradient also reaches `T_s` (through `d(J a)/dq`).
+/// `m` is 1 for pairs where both samples are of running arms (`src_done = dst_done = 0`; a frozen
+/// arm's zero action is not a correspondence) and 0 otherwise.
+///
+/// A mapping from a redundant arm to a smaller one (`T_s` for M > N) is many-to-one, so its cycle
+/// `T_s^-1(T_s(s'))` cannot be the identity: the cycle errors are reported per direction.
+#include <armxfer/core/error.hpp>
+#include <armxfer/core/math.hpp>
+#include <armxfer/core/random.hpp>
+#include <armxfer/core/reflect.hpp>
+#include <armxfer/core/types.hpp>
+#include <armxfer/io/binary.hpp>
+#include <armxfer/kinematics/planar_arm.hpp>
+#include <armxfer/nn/activation.hpp>
+#include <armxfer/nn/adam.hpp>
+#include <armxfer/nn/mlp.hpp>
+#include <armxfer/transfer/aligned.hpp>
+#include <armxfer/transfer/alignment.hpp>
+#include <armxfer/transfer/arm_mapping.hpp>
+
+#include <boost/hana/adapt_struct.hpp>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace armxfer {
+
+namespace detail {
+
+/// `d(J(q) a) / dq` of a planar arm (2 x K): column k is
+/// `sum_{i >= k} l_i A_i [-cos theta_i, -sin theta_i]` with `A_i = a_1 + ... + a_i` and
+/// `theta_i = q_1 + ... + q_i`.
+template <class Arm>
+Eigen::Matrix<typename Arm::scalar_type, 2, Arm::dof> jacobian_action_derivative(
+    const Arm& arm, const typename Arm::Configuration& q, const Vector<typename Arm::scalar_type, Arm::dof>& a) {
+  using S = typename Arm::scalar_type;
+  constexpr int K = Arm::dof;
+  Eigen::Matrix<S, 2, K> t;
+  S theta = 0, acc = 0;
+  for (int i = 0; i < K; ++i) {
+    theta += q[i];
+    acc += a[i];
+    S sn, cs;
+    sincos(theta, sn, cs);
+    t(0, i) = -arm.length(i) * acc * cs;
+    t(1, i) = -arm.length(i) * acc * sn;
+  }
+  Eigen::Matrix<S, 2, K> D;
+  Vector<S, 2> suffix = Vector<S, 2>::Zero();
+  for (int k = K - 1; k >= 0; --k) {
+    suffix += t.col(k);
+    D.col(k) = suffix;
+  }
+  return D;
+}
+
+}  // namespace detail
+
+/// Training settings of `Mapping::fit` (reflected: `to_text`, `to_json`, `set_field`).
+struct MappingConfig {
+  int epochs = 150;                  ///< Passes over the training pairs.
+  int batch_size = 256;              ///< Pairs per Adam step.
+  double learning_rate = 2e-3;       ///< Adam step size at the start.
+  double final_lr_fraction = 0.05;   ///< The step size decays linearly to this fraction of `learning_rate`.
+  double w_pair = 1.0;               ///< Weight of the pairwise regression terms.
+  double w_cycle = 0.1;              ///< Weight of the cycle-consistency terms.
+  double w_kinematic = 0.0;          ///< Weight of the kinematic-consistency terms (0 = off).
+  bool conditioned_action = true;    ///< `T_a` (`T_a^-1`) also receives the target (source) joints.
+  double validation_fraction = 0.2;  ///< Fraction of the episodes held out for validation.
+  double max_grad_norm = 1.0;        ///< Per-network gradient-norm clip (0 = off).
+  /// Inference only: damped-least-squares iterations (`PlanarArm::inverse_kinematics_from`) that
+  /// move the outputs of `T_s` and `T_s^-1` onto the end-effector constraint
+  /// `FK_s(pi T_s(s')) / R_s = FK_d(pi s') / R_d`. 0 = the networks' outputs as they are.
+  int refine_iterations = 0;
+  std::uint64_t seed = 0;            ///< Seed of initialisation, split and shuffling.
+
+  /// Throws `std::invalid_argument` naming the first bad field (`mapping.<field>`) and its value.
+  void validate() const {
+    require(epochs > 0, "mapping.epochs", epochs, "must be > 0");
+    require(batch_size > 0, "mapping.batch_size", batch_size, "must be > 0");
+    require_positive("mapping.learning_rate", learning_rate);
+    require(std::isfinite(final_lr_fraction) && final_lr_fraction > 0 && final_lr_fraction <= 1,
+            "mapping.final_lr_fraction", final_lr_fraction, "must be in (0, 1]");
+    require_non_negative("mapping.w_pair", w_pair);
+    require_non_negative("mapping.w_cycle", w_cycle);
+    require_non_negative("mapping.w_kinematic", w_kinematic);
+    require(w_pair + w_cycle + w_kinematic > 0, "mapping.w_pair", w_pair,
+            "w_pair + w_cycle + w_kinematic must be > 0");
+    require(std::isfinite(validation_fraction) && validation_fraction >= 0 && validation_fraction < 1,
+            "mapping.validation_fraction", validation_fraction, "must be in [0, 1)");
+    require_non_negative("mapping.max_grad_norm", max_grad_norm);
+    require(refine_iterations >= 0 && refine_iterations <= 100, "mapping.refine_iterations", refine_iterations,
+            "must be in [0, 100]");
+  }
+};
+
+}  // namespace armxfer
+
+BOOST_HANA_ADAPT_STRUCT(armxfer::MappingConfig, epochs, batch_size, learning_rate, final_lr_fraction, w_pair, w_cycle,
+                        w_kinematic, conditioned_action, validation_fraction, max_grad_norm, refine_iterations, seed);
+
+namespace armxfer {
+
+/// Errors of a mapping on a set of aligned pairs (see `measure_mapping`). Joints in normalised
+/// units (`q / pi`; differences wrapped to [-1, 1), i.e. angles modulo 2 pi), actions in action units, end-effector quantities in units of the reach.
+/// NaN when there were no pairs (or no running pairs, for the action errors).
+struct MappingErrors {
+  Index pairs = 0;                    ///< Pairs measured.
+  Index action_pairs = 0;             ///< Of which both arms were running (action errors use these).
+  double joint_pair_error = std::numeric_limits<double>::quiet_NaN();   ///< Mean |T_s(s') - s|.
+  double joint_inverse_pair_error = std::numeric_limits<double>::quiet_NaN();  ///< Mean |T_s^-1(s) - s'|.
+  double action_pair_error = std::numeric_limits<double>::quiet_NaN();  ///< Mean |T_a(a, s') - a'|.
+  double joint_cycle_error_dst = std::numeric_limits<double>::quiet_NaN();  ///< Mean |T_s^-1(T_s(s')) - s'| (target -> source -> target).
+  double joint_cycle_error_src = std::numeric_limits<double>::quiet_NaN();  ///< Mean |T_s(T_s^-1(s)) - s| (source -> target -> source).
+  double action_cycle_error_src = std::numeric_limits<double>::quiet_NaN(); ///< Mean |T_a^-1(T_a(a, s'), s) - a|.
+  double action_cycle_error_dst = std::numeric_limits<double>::quiet_NaN(); ///< Mean |T_a(T_a^-1(a', s), s') - a'|.
+  double ee_error_mean = std::numeric_limits<double>::quiet_NaN();  ///< Mean |FK_s(pi T_s(s'))/R_s - FK_d(pi s')/R_d|.
+  double ee_error_max = std::numeric_limits<double>::quiet_NaN();   ///< Largest of the same.
+  /// Mean |J_d(pi s') T_a(a, s') / R_d - J_s(pi T_s(s')) a / R_s| (reaches per unit action;
+  /// times `dq_max` per step), on running pairs: the end-effector displacement error of `T_a`.
+  double ee_displacement_error_mean = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// What `Mapping::fit` did and how well the result does on the held-out pairs.
+struct MappingReport {
+  int epochs = 0;                 ///< Epochs run.
+  Index train_pairs = 0;          ///< Training pairs.
+  Index validation_pairs = 0;     ///< Held-out pairs.
+  Index steps = 0;                ///< Adam steps per network.
+  double train_loss = std::numeric_limits<double>::quiet_NaN();  ///< Mean loss over the last epoch's batches.
+  std::vector<double> loss_history;  ///< Mean training loss of every epoch.
+  double seconds = 0;             ///< Wall-clock training time.
+  MappingErrors validation;       ///< Errors on the held-out pairs (NaN when none are held out).
+  MappingErrors train;            ///< Errors on the training pairs (at most `Mapping::max_measured_train_pairs` of them).
+};
+
+/// A mapping whose inverses can be measured: an `ArmMapping` with `unmap_joints(q_src)` (`T_s^-1`)
+/// and `unmap_action(a_dst, q_src)` (`T_a^-1`). Both `Mapping` and `AnalyticMapping` model it.
+template <class Map>
+concept InvertibleArmMapping =
+    ArmMapping<Map> && requires(const Map& m, const Vector<typename Map::Scalar, Map::source_arm::dof>& q_src,
+                                const Vector<typename Map::Scalar, Map::target_arm::dof>& a_dst) {
+      { m.unmap_joints(q_src) } -> std::convertible_to<Vector<typename Map::Scalar, Map::target_arm::dof>>;
+      { m.unmap_action(a_dst, q_src) } -> std::convertible_to<Vector<typename Map::Scalar, Map::source_arm::dof>>;
+    };
+
+/// The errors of any invertible mapping `map` on the pairs `pairs` of dataset `d`, with the arms
+/// `src` and `dst` for the kinematic errors (see `MappingErrors`). Throws
+/// `std::invalid_argument` naming a pair index outside the dataset.
+template <InvertibleArmMapping Map, int N, int M, class S>
+  requires(Map::source_arm::dof == N && Map::target_arm::dof == M)
+MappingErrors measure_mapping(const Map& map, const AlignedDataset<N, M, S>& d, const IndexPairs& pairs,
+                              const typename Map::source_arm& src, const typename Map::target_arm& dst) {
+  using Scalar = typename Map::Scalar;
+  MappingErrors e;
+  e.pairs = static_cast<Index>(pairs.size());
+  if (pairs.empty()) return e;
+  double jp = 0, jip = 0, ap = 0, jcd = 0, jcs = 0, acs = 0, acd = 0, ee = 0, ee_max = 0, disp = 0;
+  Index na = 0;
+  const Scalar pi = pi_v<Scalar>, inv_rs = Scalar(1) / src.reach(), inv_rd = Scalar(1) / dst.reach();
+  for (const IndexPair& p : pairs) {
+    require(p.src >= 0 && p.src < d.size() && p.dst >= 0 && p.dst < d.size(), "measure_mapping: pair", concat(p.src, ",", p.dst),
+            concat("indices must be in [0, ", d.size(), ")"));
+    const Vector<Scalar, N> s = d.src_joints(p.src).template cast<Scalar>();
+    const Vector<Scalar, M> sd = d.dst_joints(p.dst).template cast<Scalar>();
+    const Vector<Scalar, N> ts = map.map_joints(sd);
+    const Vector<Scalar, M> tsi = map.unmap_joints(s);
+    jp += wrap_joints(Vector<Scalar, N>(ts - s)).norm();
+    jip += wrap_joints(Vector<Scalar, M>(tsi - sd)).norm();
+    jcd += wrap_joints(Vector<Scalar, M>(map.unmap_joints(ts) - sd)).norm();
+    jcs += wrap_joints(Vector<Scalar, N>(map.map_joints(tsi) - s)).norm();
+    const double err = (src.end_effector(ts * pi) * inv_rs - dst.end_effector(sd * pi) * inv_rd).norm();
+    ee += err;
+    ee_max = std::max(ee_max, err);
+    if (!d.src_done[p.src] && !d.dst_done[p.dst]) {
+      ++na;
+      const Vector<Scalar, N> a = d.src_act.col(p.src).template cast<Scalar>();
+      const Vector<Scalar, M> ad = d.dst_act.col(p.dst).template cast<Scalar>();
+      const Vector<Scalar, M> ta = map.map_action(a, sd);
+      ap += (ta - ad).norm();
+      acs += (map.unmap_action(ta, s) - a).norm();
+      acd += (map.map_action(map.unmap_action(ad, s), sd) - ad).norm();
+      disp += (dst.jacobian(sd * pi) * ta * inv_rd - src.jacobian(ts * pi) * a * inv_rs).norm();
+    }
+  }
+  const double n = double(pairs.size());
+  e.action_pairs = na;
+  e.joint_pair_error = jp / n;
+  e.joint_inverse_pair_error = jip / n;
+  e.joint_cycle_error_dst = jcd / n;
+  e.joint_cycle_error_src = jcs / n;
+  e.ee_error_mean = ee / n;
+  e.ee_error_max = ee_max;
+  if (na > 0) {
+    e.action_pair_error = ap / double(na);
+    e.action_cycle_error_src = acs / double(na);
+    e.action_cycle_error_dst = acd / double(na);
+    e.ee_displacement_error_mean = disp / double(na);
+  }
+  return e;
+}
+
+/// The learned mapping between a source arm (`SrcArm`, N joints) and a target arm (`DstArm`, M
+/// joints); models `ArmMapping` and `InvertibleArmMapping`. See this file's description for the
+/// networks and the loss. `Hidden` is the width of both hidden layers of every network.
+///
+/// Use: construct with the two arms, `fit(dataset, pairs, config)`, then use it in a
+/// `Transferred` policy; `save` / `load` for files. The scalar type is the arms' (use
+/// `PlanarArm<N, double>` arms for a double-precision mapping, e.g. to check gradients).
+template <class SrcArm, class DstArm, int Hidden = 64>
+class Mapping {
+  static_assert(std::is_same_v<typename SrcArm::scalar_type, typename DstArm::scalar_type>,
+                "Mapping<SrcArm, DstArm>: both arms must use the same scalar type");
+  static_assert(Hidden > 0, "Mapping<SrcArm, DstArm, Hidden>: Hidden must be > 0");
+
+ public:
+  using source_arm = SrcArm;                         ///< The arm the policy was trained on.
+  using target_arm = DstArm;                         ///< The arm the policy is transferred to.
+  using Scalar = typename DstArm::scalar_type;       ///< Scalar type.
+  static constexpr int src_dof = SrcArm::dof;        ///< N.
+  static constexpr int dst_dof = DstArm::dof;        ///< M.
+  static constexpr int hidden = Hidden;              ///< Hidden width.
+  using Config = MappingConfig;                      ///< Training settings.
+  using Dataset = AlignedDataset<src_dof, dst_dof, Scalar>;  ///< Datasets it is fitted on.
+  using JointNet = BasicMlp<Scalar, Tanh, dst_dof, Hidden, Hidden, src_dof>;               ///< `T_s`.
+  using JointInverseNet = BasicMlp<Scalar, Tanh, src_dof, Hidden, Hidden, dst_dof>;        ///< `T_s^-1`.
+  using ActionNet = BasicMlp<Scalar, Tanh, src_dof + dst_dof, Hidden, Hidden, dst_dof>;    ///< `T_a`.
+  using ActionInverseNet = BasicMlp<Scalar, Tanh, dst_dof + src_dof, Hidden, Hidden, src_dof>;  ///< `T_a^-1`.
+  using SrcJoints = Vector<Scalar, src_dof>;         ///< Normalised source joints.
+  using DstJoints = Vector<Scalar, dst_dof>;         ///< Normalised target joints.
+  using SrcAction = Vector<Scalar, src_dof>;         ///< Source action.
+  using DstAction = Vector<Scalar, dst_dof>;         ///< Target action.
+  using ParamVector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;  ///< All parameters, flat.
+  /// Total number of parameters of the four networks.
+  static constexpr Index num_params =
+      Index(JointNet::num_params) + JointInverseNet::num_params + ActionNet::num_params + ActionInverseNet::num_params;
+
+  /// A batch of aligned pairs, one column each: what the loss is computed on.
+  struct Batch {
+    Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic> src_joints;   ///< s (normalised).
+    Eigen::Matrix<Scalar, dst_dof, Eigen::Dynamic> dst_joints;   ///< s' (normalised).
+    Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic> src_actions;  ///< a.
+    Eigen::Matrix<Scalar, dst_dof, Eigen::Dynamic> dst_actions;  ///< a'.
+    Eigen::Array<Scalar, 1, Eigen::Dynamic> action_mask;         ///< m: 1 when both arms were running.
+
+    /// Allocates `b` columns.
+    void resize(Index b) {
+      src_joints.resize(src_dof, b);
+      dst_joints.resize(dst_dof, b);
+      src_actions.resize(src_dof, b);
+      dst_actions.resize(dst_dof, b);
+      action_mask.resize(b);
+    }
+    /// Number of pairs.
+    [[nodiscard]] Index size() const noexcept { return src_joints.cols(); }
+  };
+
+  /// An untrained mapping between `src` and `dst` (defaults: equal links of reach 1), networks
+  /// initialised from `config.seed`.
+  explicit Mapping(SrcArm src = SrcArm::uniform(), DstArm dst = DstArm::uniform(), const Config& config = {})
+      : src_(src), dst_(dst), config_(config) {
+    config_.validate();
+    initialize(config_.seed);
+  }
+
+  /// Orthogonal initialisation of the four networks from `seed` (one derived stream each).
+  void initialize(std::uint64_t seed) {
+    Rng r0(derive_seed(seed, 10)), r1(derive_seed(seed, 11)), r2(derive_seed(seed, 12)), r3(derive_seed(seed, 13));
+    ts_.init_orthogonal(r0);
+    tsi_.init_orthogonal(r1);
+    ta_.init_orthogonal(r2);
+    tai_.init_orthogonal(r3);
+  }
+
+  // ---- inference (ArmMapping) ----------------------------------------------------------------
+
+  /// `T_s`: source joints (normalised, wrapped to [-1, 1)) for target joints `q_dst` (normalised).
+  [[nodiscard]] SrcJoints map_joints(const DstJoints& q_dst) const {
+    return refine(dst_, src_, q_dst, wrap_joints(ts_.forward(q_dst)));
+  }
+  /// `T_s^-1`: target joints (normalised, wrapped to [-1, 1)) for source joints `q_src` (normalised).
+  [[nodiscard]] DstJoints unmap_joints(const SrcJoints& q_src) const {
+    return refine(src_, dst_, q_src, wrap_joints(tsi_.forward(q_src)));
+  }
+  /// `T_a`: target action for source action `a_src` at target joints `q_dst`, scaled into [-1, 1]
+  /// keeping its direction.
+  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst) const {
+    Vector<Scalar, src_dof + dst_dof> x;
+    x << a_src, (config_.conditioned_action ? q_dst : DstJoints(DstJoints::Zero()));
+    return clip_to_unit_box<Scalar, dst_dof>(ta_.forward(x));
+  }
+  /// `T_a^-1`: source action for target action `a_dst` at source joints `q_src`, scaled into [-1, 1].
+  [[nodiscard]] SrcAction unmap_action(const DstAction& a_dst, const SrcJoints& q_src) const {
+    Vector<Scalar, dst_dof + src_dof> x;
+    x << a_dst, (config_.conditioned_action ? q_src : SrcJoints(SrcJoints::Zero()));
+    return clip_to_unit_box<Scalar, src_dof>(tai_.forward(x));
+  }
+
+  /// `T_s` on a batch (M x B -> N x B), one matrix product per layer; the result is valid until
+  /// the next batched call.
+  template <class Derived>
+  const Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic>& map_joints_batch(const Eigen::MatrixBase<Derived>& q_dst) {
+    joints_out_ = wrapped(ts_.forward(q_dst));
+    if (config_.refine_iterations > 0)
+      for (Index b = 0; b < joints_out_.cols(); ++b)
+        joints_out_.col(b) = refine(dst_, src_, DstJoints(q_dst.col(b)), SrcJoints(joints_out_.col(b)));
+    return joints_out_;
+  }
+  /// `T_a` on a batch: actions N x B at target joints M x B -> M x B, each column scaled into [-1, 1].
+  template <class DerivedA, class DerivedQ>
+  Eigen::Matrix<Scalar, dst_dof, Eigen::Dynamic> map_action_batch(const Eigen::MatrixBase<DerivedA>& a_src,
+                                                                   const Eigen::MatrixBase<DerivedQ>& q_dst) {
+    require(a_src.cols() == q_dst.cols(), "Mapping::map_action_batch: q_dst.cols()", q_dst.cols(),
+            concat("must equal a_src.cols() = ", a_src.cols()));
+    input_a_.resize(src_dof + dst_dof, a_src.cols());
+    input_a_.topRows(src_dof) = a_src;
+    if (config_.conditioned_action) input_a_.bottomRows(dst_dof) = q_dst;
+    else input_a_.bottomRows(dst_dof).setZero();
+    Eigen::Matrix<Scalar, dst_dof, Eigen::Dynamic> out = ta_.forward(input_a_);
+    for (Index b = 0; b < out.cols(); ++b) {
+      const Scalar m = out.col(b).cwiseAbs().maxCoeff();
+      if (m > Scalar(1)) out.col(b) /= m;
+    }
+    return out;
+  }
+
+  // ---- training ---------------------------------------------------------------------------------
+
+  /// Fits the four networks on `pairs` of `d` with `config` (which also becomes this mapping's
+  /// configuration; the networks are re-initialised from `config.seed`).
+  ///
+  /// Split: with two or more episodes, a seeded random `validation_fraction` of the *episodes*
+  /// (at least one) is held out, so validation pairs come from unseen episodes; with one
+  /// episode, a random fraction of the pairs. Then `epochs` passes of shuffled mini-batches of
+  /// `batch_size` pairs (the last partial batch of an epoch is dropped when there is a full
+  /// one), Adam per network with a linearly decaying step size and per-network gradient-norm
+  /// clipping. Throws `std::invalid_argument` for a bad config, no pairs, a pair index outside
+  /// `d`, or a dataset recorded with other link lengths than this mapping's arms; `NumericalError`
+  /// when a loss becomes non-finite.
+  MappingReport fit(const Dataset& d, const IndexPairs& pairs, const Config& config) {
+    config.validate();
+    require(!pairs.empty(), "Mapping::fit: pairs.size()", pairs.size(), "must be > 0");
+    check_links(d);
+    for (const IndexPair& p : pairs)
+      require(p.src >= 0 && p.src < d.size() && p.dst >= 0 && p.dst < d.size(), "Mapping::fit: pair",
+              concat(p.src, ",", p.dst), concat("indices must be in [0, ", d.size(), ")"));
+    config_ = config;
+    initialize(config_.seed);
+    const auto t0 = std::chrono::steady_clock::now();
+
+    // Split.
+    IndexPairs train, valid;
+    split(d, pairs, train, valid);
+    Batch all;
+    gather(d, train, all);
+
+    MappingReport rep;
+    rep.train_pairs = static_cast<Index>(train.size());
+    rep.validation_pairs = static_cast<Index>(valid.size());
+    const Index n = all.size();
+    const Index bs = std::min<Index>(config_.batch_size, n);
+    const Index per_epoch = std::max<Index>(1, n / bs);
+    const Index total = per_epoch * config_.epochs;
+    typename Adam<Scalar>::Config ac;
+    ac.lr = Scalar(config_.learning_rate);
+    Adam<Scalar> o0(JointNet::num_params, ac), o1(JointInverseNet::num_params, ac), o2(ActionNet::num_params, ac),
+        o3(ActionInverseNet::num_params, ac);
+    std::vector<Index> order(static_cast<std::size_t>(n));
+    for (Index i = 0; i < n; ++i) order[std::size_t(i)] = i;
+    Rng shuffle_rng(derive_seed(config_.seed, 2));
+    Batch batch;
+    batch.resize(bs);
+    Index step = 0;
+    for (int epoch = 0; epoch < config_.epochs; ++epoch) {
+      for (Index i = n - 1; i > 0; --i) std::swap(order[std::size_t(i)], order[shuffle_rng.below(std::uint64_t(i + 1))]);
+      double sum = 0;
+      for (Index k = 0; k < per_epoch; ++k, ++step) {
+        for (Index c = 0; c < bs; ++c) {
+          const Index j = order[std::size_t(k * bs + c)];
+          batch.src_joints.col(c) = all.src_joints.col(j);
+          batch.dst_joints.col(c) = all.dst_joints.col(j);
+          batch.src_actions.col(c) = all.src_actions.col(j);
+          batch.dst_actions.col(c) = all.dst_actions.col(j);
+          batch.action_mask[c] = all.action_mask[j];
+        }
+        const double loss = loss_and_gradient(batch);
+        if (!std::isfinite(loss))
+          throw NumericalError(concat("Mapping::fit: non-finite loss ", loss, " at epoch ", epoch, ", step ", step));
+        sum += loss;
+        const double frac = total > 1 ? double(step) / double(total - 1) : 0.0;
+        const Scalar lr = Scalar(config_.learning_rate * (1.0 - (1.0 - config_.final_lr_fraction) * frac));
+        apply(o0, ts_, lr);
+        apply(o1, tsi_, lr);
+        apply(o2, ta_, lr);
+        apply(o3, tai_, lr);
+      }
+      rep.loss_history.push_back(sum / double(per_epoch));
+    }
+    rep.epochs = config_.epochs;
+    rep.steps = step;
+    rep.train_loss = rep.loss_history.back();
+    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rep.validation = measure_mapping(*this, d, valid, src_, dst_);
+    // Training errors on at most `max_measured_train_pairs` pairs (every k-th), to bound the cost.
+    const std::size_t stride = (train.size() + max_measured_train_pairs - 1) / max_measured_train_pairs;
+    IndexPairs sub;
+    for (std::size_t k = 0; k < train.size(); k += std::max<std::size_t>(1, stride)) sub.push_back(train[k]);
+    rep.train = measure_mapping(*this, d, sub, src_, dst_);
+    return rep;
+  }
+
+  /// `fit` measures `MappingReport::train` on at most this many training pairs (every k-th).
+  static constexpr std::size_t max_measured_train_pairs = 5000;
+
+  /// The pairs `pairs` of `d` as a loss batch (joints from the observations' joint blocks).
+  static void gather(const Dataset& d, const IndexPairs& pairs, Batch& out) {
+    out.resize(static_cast<Index>(pairs.size()));
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const Index c = Index(k), i = pairs[k].src, j = pairs[k].dst;
+      out.src_joints.col(c) = d.src_obs.col(i).template head<src_dof>();
+      out.dst_joints.col(c) = d.dst_obs.col(j).template head<dst_dof>();
+      out.src_actions.col(c) = d.src_act.col(i);
+      out.dst_actions.col(c) = d.dst_act.col(j);
+      out.action_mask[c] = (d.src_done[i] || d.dst_done[j]) ? Scalar(0) : Scalar(1);
+    }
+  }
+
+  /// The loss of this file's description on `batch` with this mapping's configuration (weights
+  /// and conditioning); zeroes the gradients, then leaves the loss gradient in `gradient()`.
+  double loss_and_gradient(const Batch& batch) { return evaluate_loss(batch, true); }
+  /// The loss on `batch`, without gradients (the gradients are left unspecified).
+  double loss(const Batch& batch) { return evaluate_loss(batch, false); }
+
+  /// All parameters: `T_s`, `T_s^-1`, `T_a`, `T_a^-1`, one after the other.
+  [[nodiscard]] ParamVector parameters() const {
+    ParamVector p(num_params);
+    p << ts_.params(), tsi_.params(), ta_.params(), tai_.params();
+    return p;
+  }
+  /// The gradient of the last `loss_and_gradient`, laid out as `parameters()`.
+  [[nodiscard]] ParamVector gradient() const {
+    ParamVector g(num_params);
+    g << ts_.grads(), tsi_.grads(), ta_.grads(), tai_.grads();
+    return g;
+  }
+  /// Replaces every parameter (layout of `parameters()`); throws `std::invalid_argument` on a
+  /// wrong length.
+  void set_parameters(const ParamVector& p) {
+    require(p.size() == num_params, "Mapping::set_parameters: size", p.size(), concat("must be ", num_params));
+    Index o = 0;
+    ts_.params() = p.segment(o, JointNet::num_params);
+    o += JointNet::num_params;
+    tsi_.params() = p.segment(o, JointInverseNet::num_params);
+    o += JointInverseNet::num_params;
+    ta_.params() = p.segment(o, ActionNet::num_params);
+    o += ActionNet::num_params;
+    tai_.params() = p.segment(o, ActionInverseNet::num_params);
+  }
+
+  // ---- files ------------------------------------------------------------------------------------
+
+  /// The container kind of a mapping file.
+  static constexpr std::string_view file_kind = "mapping";
+  /// The shape tag of this mapping type's files, e.g. `src_dof=2 dst_dof=3 hidden=64 scalar=float32`.
+  [[nodiscard]] static std::string shape_tag() {
+    return concat("src_dof=", src_dof, " dst_dof=", dst_dof, " hidden=", Hidden, " scalar=", detail::scalar_tag<Scalar>());
+  }
+
+  /// Writes the mapping (configuration, both arms' link lengths, all parameters) to `path`
+  /// atomically, as a container of kind `mapping` with `shape_tag()`.
+  void save(const std::filesystem::path& path) const {
+    ByteWriter w;
+    const KeyValues kv = to_key_values(config_);
+    w.write(static_cast<std::uint64_t>(kv.size()));
+    for (const auto& [k, v] : kv) w.write_string(k).write_string(v);
+    Vector<Scalar, src_dof> ls;
+    Vector<Scalar, dst_dof> ld;
+    for (int i = 0; i < src_dof; ++i) ls[i] = src_.length(i);
+    for (int i = 0; i < dst_dof; ++i) ld[i] = dst_.length(i);
+    w.write_matrix(ls).write_matrix(ld);
+    w.write_matrix(ts_.params()).write_matrix(tsi_.params()).write_matrix(ta_.params()).write_matrix(tai_.params());
+    save_container(path, file_kind, shape_tag(), w.bytes());
+  }
+
+  /// Reads a mapping written by `save` for the same arm sizes, hidden width and scalar type.
+  /// Throws `IoError` when the file cannot be read and `FormatError` when it is refused (bad
+  /// magic, version, truncated, checksum, another kind, a mapping between other arms, naming each
+  /// size that differs, or an inconsistent payload).
+  [[nodiscard]] static Mapping load(const std::filesystem::path& path) {
+    const Bytes payload = detail::load_checked_container(path, file_kind, shape_tag(), "mapping written");
+    try {
+      ByteReader r(payload);
+      const auto count = r.read<std::uint64_t>("config entry count");
+      if (count > 1024) throw FormatError(concat("corrupt data: ", count, " config entries"));
+      KeyValues kv;
+      for (std::uint64_t i = 0; i < count; ++i) {
+        std::string k = r.read_string("config key");
+        std::string v = r.read_string("config value");
+        kv.emplace_back(std::move(k), std::move(v));
+      }
+      Config cfg;
+      try {
+        from_key_values(cfg, kv);
+        cfg.validate();
+      } catch (const std::invalid_argument& e) {
+        throw FormatError(concat("corrupt data: config: ", e.what()));
+      }
+      const auto ls = r.read_matrix<Vector<Scalar, src_dof>>("source link lengths");
+      const auto ld = r.read_matrix<Vector<Scalar, dst_dof>>("target link lengths");
+      if (!ls.allFinite() || !ld.allFinite() || (ls.array() <= Scalar(0)).any() || (ld.array() <= Scalar(0)).any())
+        throw FormatError("corrupt data: link lengths must be finite and > 0");
+      std::array<Scalar, src_dof> as;
+      std::array<Scalar, dst_dof> ad;
+      for (int i = 0; i < src_dof; ++i) as[std::size_t(i)] = ls[i];
+      for (int i = 0; i < dst_dof; ++i) ad[std::size_t(i)] = ld[i];
+      Mapping m(SrcArm(as), DstArm(ad), cfg);
+      read_params(r, m.ts_, "T_s parameters");
+      read_params(r, m.tsi_, "T_s^-1 parameters");
+      read_params(r, m.ta_, "T_a parameters");
+      read_params(r, m.tai_, "T_a^-1 parameters");
+      r.expect_end("the mapping");
+      return m;
+    } catch (const FormatError& e) {
+      throw FormatError(concat(path.string(), ": ", e.what()));
+    }
+  }
+
+  // ---- accessors --------------------------------------------------------------------------------
+
+  /// The configuration (of the last `fit`, or the constructor's).
+  [[nodiscard]] const Config& config() const noexcept { return config_; }
+  /// Changes `config().refine_iterations` (inference only; see `MappingConfig`), validated.
+  void set_refine_iterations(int iterations) {
+    Config c = config_;
+    c.refine_iterations = iterations;
+    c.validate();
+    config_ = c;
+  }
+  /// The source arm.
+  [[nodiscard]] const SrcArm& source() const noexcept { return src_; }
+  /// The target arm.
+  [[nodiscard]] const DstArm& target() const noexcept { return dst_; }
+  /// `T_s`.
+  [[nodiscard]] const JointNet& joint_net() const noexcept { return ts_; }
+  /// `T_s^-1`.
+  [[nodiscard]] const JointInverseNet& joint_inverse_net() const noexcept { return tsi_; }
+  /// `T_a`.
+  [[nodiscard]] const ActionNet& action_net() const noexcept { return ta_; }
+  /// `T_a^-1`.
+  [[nodiscard]] const ActionInverseNet& action_inverse_net() const noexcept { return tai_; }
+
+ private:
+  // `guess` (normalised joints of arm `to`) refined by `refine_iterations` damped-least-squares
+  // iterations towards the end effector of arm `from` at `q_from` (normalised), in reaches.
+  template <class From, class To>
+  Vector<Scalar, To::dof> refine(const From& from, const To& to, const Vector<Scalar, From::dof>& q_from,
+                                 const Vector<Scalar, To::dof>& guess) const {
+    if (config_.refine_iterations <= 0) return guess;
+    const typename To::Point p = from.end_effector(q_from * pi_v<Scalar>) * (to.reach() / from.reach());
+    IkOptions opt;
+    opt.max_iterations = config_.refine_iterations;
+    opt.tolerance = 1e-7;
+    return wrap_joints(Vector<Scalar, To::dof>(to.inverse_kinematics_from(p, guess * pi_v<Scalar>, opt).q / pi_v<Scalar>));
+  }
+
+  // `x` with every entry wrapped to [-1, 1): an angle difference in normalised units.
+  template <class Derived>
+  static typename Derived::PlainObject wrapped(const Eigen::MatrixBase<Derived>& x) {
+    return x.unaryExpr([](Scalar v) { return v - Scalar(2) * std::floor((v + Scalar(1)) / Scalar(2)); });
+  }
+
+  template <class Net>
+  static void read_params(ByteReader& r, Net& net, std::string_view what) {
+    const auto p = r.read_matrix<typename Net::ParamVector>(what);
+    if (p.size() != Net::num_params)
+      throw FormatError(concat("corrupt data: ", what, " has ", p.size(), " entries, expected ", Net::num_params));
+    if (!p.allFinite()) throw FormatError(concat("corrupt data: ", what, " are not finite"));
+    net.params() = p;
+  }
+
+  template <class Net>
+  void apply(Adam<Scalar>& opt, Net& net, Scalar lr) {
+    if (config_.max_grad_norm > 0) clip_grad_norm(net.grads(), config_.max_grad_norm);
+    opt.step(net.params(), net.grads(), lr);
+  }
+
+  void check_links(const Dataset& d) const {
+    for (int i = 0; i < src_dof; ++i)
+      require(std::abs(d.src_links[i] - src_.length(i)) <= Scalar(1e-5) * src_.reach(),
+              concat("Mapping::fit: dataset source link ", i), d.src_links[i],
+              concat("differs from the mapping's source arm link ", src_.length(i)));
+    for (int i = 0; i < dst_dof; ++i)
+      require(std::abs(d.dst_links[i] - dst_.length(i)) <= Scalar(1e-5) * dst_.reach(),
+              concat("Mapping::fit: dataset target link ", i), d.dst_links[i],
+              concat("differs from the mapping's target arm link ", dst_.length(i)));
+  }
+
+  void split(const Dataset& d, const IndexPairs& pairs, IndexPairs& train, IndexPairs& valid) const {
+    Rng rng(derive_seed(config_.seed, 1));
+    if (config_.validation_fraction <= 0) {
+      train = pairs;
+      return;
+    }
+    if (d.episodes() >= 2) {
+      const Index E = d.episodes();
+      std::vector<Index> eps(static_cast<std::size_t>(E));
+      for (Index e = 0; e < E; ++e) eps[std::size_t(e)] = e;
+      for (Index i = E - 1; i > 0; --i) std::swap(eps[std::size_t(i)], eps[rng.below(std::uint64_t(i + 1))]);
+      const Index nv = std::clamp<Index>(Index(std::ceil(config_.validation_fraction * double(E))), 1, E - 1);
+      std::vector<std::uint8_t> held(static_cast<std::size_t>(E), 0);
+      for (Index k = 0; k < nv; ++k) held[std::size_t(eps[std::size_t(k)])] = 1;
+      for (const IndexPair& p : pairs) (held[std::size_t(d.episode[p.dst])] ? valid : train).push_back(p);
+      if (train.empty()) std::swap(train, valid);
+    } else {
+      std::vector<std::size_t> idx(pairs.size());
+      for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+      for (std::size_t i = idx.size() - 1; i > 0; --i) std::swap(idx[i], idx[rng.below(i + 1)]);
+      const std::size_t nv = std::min(idx.size() - 1, std::size_t(std::ceil(config_.validation_fraction * double(idx.size()))));
+      for (std::size_t k = 0; k < idx.size(); ++k) (k < nv ? valid : train).push_back(pairs[idx[k]]);
+    }
+  }
+
+  // The loss of this file's description; gradients into the networks' grads() when `grad`.
+  double evaluate_loss(const Batch& b, bool grad) {
+    constexpr int N = src_dof, M = dst_dof;
+    const Index B = b.size();
+    require(B > 0, "Mapping::loss: batch size", B, "must be > 0");
+    const Scalar pi = pi_v<Scalar>, inv_rs = Scalar(1) / src_.reach(), inv_rd = Scalar(1) / dst_.reach();
+    const double wp = config_.w_pair, wc = config_.w_cycle, wk = config_.w_kinematic;
+    const Scalar sc = Scalar(2) / Scalar(B);  // d/dr of (1/B) |r|^2 is (2/B) r
+    if (grad) {
+      ts_.zero_grad();
+      tsi_.zero_grad();
+      ta_.zero_grad();
+      tai_.zero_grad();
+    }
+    double L = 0;
+
+    // ---- joints: [T_s(s') | T_s(T_s^-1(s))] and [T_s^-1(s) | T_s^-1(T_s(s'))] -------------------
+    // The first outputs come from copies of the networks, so that each network's own batched
+    // pass always has 2B columns (its workspace is then never resized).
+    pre_ts_.params() = ts_.params();
+    pre_tsi_.params() = tsi_.params();
+    pre_ta_.params() = ta_.params();
+    pre_tai_.params() = tai_.params();
+    y1_ = wrapped(pre_ts_.forward(b.dst_joints));   // T_s(s'), wrapped as map_joints does
+    y2_ = wrapped(pre_tsi_.forward(b.src_joints));  // T_s^-1(s)
+    in_s_.resize(M, 2 * B);
+    in_s_ << b.dst_joints, y2_;
+    in_si_.resize(N, 2 * B);
+    in_si_ << b.src_joints, y1_;
+    const auto& out_s = ts_.forward(in_s_);     // [y1 | z2]
+    const auto& out_si = tsi_.forward(in_si_);  // [y2 | z1]
+    g_s_.setZero(N, 2 * B);
+    g_si_.setZero(M, 2 * B);
+    {
+      // Joint residuals are angle differences: wrapped to [-1, 1) (normalised units).
+      const auto r1 = wrapped(out_s.leftCols(B) - b.src_joints);
+      const auto r2 = wrapped(out_si.leftCols(B) - b.dst_joints);
+      const auto c2 = wrapped(out_s.rightCols(B) - b.src_joints);
+      const auto c1 = wrapped(out_si.rightCols(B) - b.dst_joints);
+      L += wp * (r1.squaredNorm() + r2.squaredNorm()) / double(B) + wc * (c1.squaredNorm() + c2.squaredNorm()) / double(B);
+      g_s_.leftCols(B) = Scalar(wp) * sc * r1;
+      g_si_.leftCols(B) = Scalar(wp) * sc * r2;
+      g_s_.rightCols(B) = Scalar(wc) * sc * c2;
+      g_si_.rightCols(B) = Scalar(wc) * sc * c1;
+      if (wk > 0) {
+        for (Index c = 0; c < B; ++c) {
+          const typename SrcArm::Configuration qs = y1_.col(c) * pi;
+          const typename DstArm::Configuration qd = b.dst_joints.col(c) * pi;
+          const Vector<Scalar, 2> e = src_.end_effector(qs) * inv_rs - dst_.end_effector(qd) * inv_rd;
+          L += wk * e.squaredNorm() / double(B);
+          g_s_.col(c) += Scalar(wk) * sc * (pi * inv_rs) * (src_.jacobian(qs).transpose() * e);
+          const typename DstArm::Configuration qd2 = y2_.col(c) * pi;
+          const typename SrcArm::Configuration qs2 = b.src_joints.col(c) * pi;
+          const Vector<Scalar, 2> e2 = dst_.end_effector(qd2) * inv_rd - src_.end_effector(qs2) * inv_rs;
+          L += wk * e2.squaredNorm() / double(B);
+          g_si_.col(c) += Scalar(wk) * sc * (pi * inv_rd) * (dst_.jacobian(qd2).transpose() * e2);
+        }
+      }
+    }
+
+    // ---- actions --------------------------------------------------------------------------------
+    const bool cond = config_.conditioned_action;
+    in_a_.resize(N + M, 2 * B);
+    in_ai_.resize(M + N, 2 * B);
+    in_a_.topLeftCorner(N, B) = b.src_actions;
+    in_ai_.topLeftCorner(M, B) = b.dst_actions;
+    if (cond) {
+      in_a_.bottomLeftCorner(M, B) = b.dst_joints;
+      in_a_.bottomRightCorner(M, B) = b.dst_joints;
+      in_ai_.bottomLeftCorner(N, B) = b.src_joints;
+      in_ai_.bottomRightCorner(N, B) = b.src_joints;
+    } else {
+      in_a_.bottomRows(M).setZero();
+      in_ai_.bottomRows(N).setZero();
+    }
+    u1_ = pre_ta_.forward(in_a_.leftCols(B));    // T_a(a, s')
+    u2_ = pre_tai_.forward(in_ai_.leftCols(B));  // T_a^-1(a', s)
+    in_a_.topRightCorner(N, B) = u2_;
+    in_ai_.topRightCorner(M, B) = u1_;
+    const auto& out_a = ta_.forward(in_a_);    // [u1 | v2]
+    const auto& out_ai = tai_.forward(in_ai_); // [u2 | v1]
+    g_a_.setZero(M, 2 * B);
+    g_ai_.setZero(N, 2 * B);
+    {
+      const auto r1 = ((out_a.leftCols(B) - b.dst_actions).array().rowwise() * b.action_mask).matrix().eval();
+      const auto r2 = ((out_ai.leftCols(B) - b.src_actions).array().rowwise() * b.action_mask).matrix().eval();
+      const auto c1 = (out_ai.rightCols(B) - b.src_actions).eval();
+      const auto c2 = (out_a.rightCols(B) - b.dst_actions).eval();
+      L += wp * (r1.squaredNorm() + r2.squaredNorm()) / double(B) + wc * (c1.squaredNorm() + c2.squaredNorm()) / double(B);
+      g_a_.leftCols(B) = Scalar(wp) * sc * r1;  // the mask is 0 or 1: r * m * m = r * m
+      g_ai_.leftCols(B) = Scalar(wp) * sc * r2;
+      g_a_.rightCols(B) = Scalar(wc) * sc * c2;
+      g_ai_.rightCols(B) = Scalar(wc) * sc * c1;
+      if (wk > 0) {
+        // T_a at target joints s' meets the source arm at T_s(s') (as in a Transferred policy),
+        // T_a^-1 at source joints s meets the target arm at T_s^-1(s); the gradient also flows
+        // through those Jacobians' arguments into T_s and T_s^-1.
+        for (Index c = 0; c < B; ++c) {
+          if (b.action_mask[c] == Scalar(0)) continue;
+          const typename SrcArm::Configuration qs = b.src_joints.col(c) * pi, qs_map = y1_.col(c) * pi;
+          const typename DstArm::Configuration qd = b.dst_joints.col(c) * pi, qd_map = y2_.col(c) * pi;
+          const Vector<Scalar, src_dof> a = b.src_actions.col(c);
+          const Vector<Scalar, dst_dof> ad = b.dst_actions.col(c);
+          const typename DstArm::Jacobian Jd = dst_.jacobian(qd);
+          const typename SrcArm::Jacobian Js = src_.jacobian(qs);
+          const Vector<Scalar, 2> e = Jd * u1_.col(c) * inv_rd - src_.jacobian(qs_map) * a * inv_rs;
+          const Vector<Scalar, 2> e2 = Js * u2_.col(c) * inv_rs - dst_.jacobian(qd_map) * ad * inv_rd;
+          L += wk * (e.squaredNorm() + e2.squaredNorm()) / double(B);
+          g_a_.col(c) += Scalar(wk) * sc * inv_rd * (Jd.transpose() * e);
+          g_ai_.col(c) += Scalar(wk) * sc * inv_rs * (Js.transpose() * e2);
+          g_s_.col(c) -= Scalar(wk) * sc * (pi * inv_rs) * (detail::jacobian_action_derivative(src_, qs_map, a).transpose() * e);
+          g_si_.col(c) -= Scalar(wk) * sc * (pi * inv_rd) * (detail::jacobian_action_derivative(dst_, qd_map, ad).transpose() * e2);
+        }
+      }
+    }
+    if (grad) {  // joints (after the action terms, which add to the T_s and T_s^-1 output gradients)
+      // T_s^-1 on its cycle half first: its input gradient there flows into T_s's first half.
+      tmp_si_.setZero(M, 2 * B);
+      tmp_si_.rightCols(B) = g_si_.rightCols(B);
+      const auto& dsi = tsi_.backward(tmp_si_);
+      g_s_.leftCols(B) += dsi.rightCols(B);
+      const auto& ds = ts_.backward(g_s_);
+      tmp_si_.leftCols(B) = g_si_.leftCols(B) + ds.rightCols(B);
+      tmp_si_.rightCols(B).setZero();
+      tsi_.backward(tmp_si_);
+    }
+    if (grad) {
+      tmp_ai_.setZero(N, 2 * B);
+      tmp_ai_.rightCols(B) = g_ai_.rightCols(B);
+      const auto& dai = tai_.backward(tmp_ai_);
+      g_a_.leftCols(B) += dai.topRightCorner(M, B);
+      const auto& da = ta_.backward(g_a_);
+      tmp_ai_.leftCols(B) = g_ai_.leftCols(B) + da.topRightCorner(N, B);
+      tmp_ai_.rightCols(B).setZero();
+      tai_.backward(tmp_ai_);
+    }
+    return L;
+  }
+
+  SrcArm src_;
+  DstArm dst_;
+  Config config_;
+  JointNet ts_;
+  JointInverseNet tsi_;
+  ActionNet ta_;
+  ActionInverseNet tai_;
+  JointNet pre_ts_;  // copies for the first pass of the loss (see evaluate_loss)
+  JointInverseNet pre_tsi_;
+  ActionNet pre_ta_;
+  ActionInverseNet pre_tai_;
+  // Workspaces of the loss (resized only when the batch size changes).
+  Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic> y1_, g_s_, u2_, g_ai_, tmp_ai_;
+  Eigen::Matrix<Scalar, dst_dof, Eigen::Dynamic> y2_, g_si_, tmp_si_, in_s_, u1_, g_a_;
+  Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic> in_si_;
+  Eigen::Matrix<Scalar, src_dof + dst_dof, Eigen::Dynamic> in_a_, in_ai_, input_a_;
+  Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic> joints_out_;
+};
+
+static_assert(InvertibleArmMapping<Mapping<PlanarArm<2>, PlanarArm<3>>>);
+
+}  // namespace armxfer

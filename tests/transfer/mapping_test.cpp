@@ -1,0 +1,279 @@
+#include "transfer_test_support.hpp"
+
+#include <armxfer/core/reflect.hpp>
+#include <armxfer/env/scripted.hpp>
+#include <armxfer/transfer/transfer.hpp>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+using namespace armxfer;
+using transfer_test::run_sequential;
+
+using Arm2 = PlanarArm<2>;
+using Arm3 = PlanarArm<3>;
+using Reach2 = Env<Arm2, Task<Reach>>;
+using Reach3 = Env<Arm3, Task<Reach>>;
+using Push3 = Env<Arm3, Task<Push>>;
+using Map23 = Mapping<Arm2, Arm3>;
+
+static_assert(ArmMapping<Map23>);
+static_assert(InvertibleArmMapping<Map23>);
+static_assert(InvertibleArmMapping<AnalyticMapping<Arm2, Arm3>>);
+static_assert(PolicyFor<Transferred<ScriptedReach<Arm2>, Map23>, Reach3>);
+static_assert(PolicyFor<Transferred<ScriptedPush<Arm2>, Map23>, Push3>);
+static_assert(PolicyFor<Transferred<ScriptedReach<Arm3>, Mapping<Arm3, Arm2>>, Reach2>);
+static_assert(PolicyFor<Transferred<ScriptedReach<Arm2>, Mapping<Arm2, PlanarArm<5>>>, Env<PlanarArm<5>, Task<Reach>>>);
+
+namespace {
+
+void print_errors(const char* name, const MappingErrors& e) {
+  std::printf("  %-34s pair |dT_s| %.3f |dT_a| %.3f  cycle T_s d->s->d %.3f s->d->s %.3f  T_a %.3f / %.3f  "
+              "ee mean %.4f max %.3f  ee-displacement %.3f\n",
+              name, e.joint_pair_error, e.action_pair_error, e.joint_cycle_error_dst, e.joint_cycle_error_src,
+              e.action_cycle_error_src, e.action_cycle_error_dst, e.ee_error_mean, e.ee_error_max,
+              e.ee_displacement_error_mean);
+}
+
+// One recording and the fits shared by several test cases, each computed on first use.
+struct Recorded {
+  AlignedDataset<2, 3> data;
+  IndexPairs dtw;
+};
+
+const Recorded& recorded() {
+  static const Recorded r = [] {
+    Recorded x;
+    ScriptedReach<Arm2> p2;
+    ScriptedReach<Arm3> p3;
+    x.data = record_aligned(p2, p3, Reach2{}, Reach3{}, 300, 1);
+    x.dtw = align_by_dtw(x.data);
+    return x;
+  }();
+  return r;
+}
+
+struct Fit {
+  Map23 map;
+  MappingReport report;
+};
+
+// The mapping fitted on the DTW pairs with the default config (seed 7) and `w_kinematic`.
+const Fit& fitted(bool kinematic) {
+  auto make = [](double wk) {
+    Fit f;
+    MappingConfig cfg;
+    cfg.seed = 7;
+    cfg.w_kinematic = wk;
+    f.report = f.map.fit(recorded().data, recorded().dtw, cfg);
+    return f;
+  };
+  if (kinematic) {
+    static const Fit k = make(100.0);
+    return k;
+  }
+  static const Fit p = make(0.0);
+  return p;
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+}  // namespace
+
+TEST_CASE("MappingConfig is reflected: defaults, text, overrides, validation naming the field",
+          "[transfer][mapping]") {
+  MappingConfig c;
+  const std::string text = to_text(c, "mapping");
+  CHECK(text.find("mapping.w_kinematic=0\n") != std::string::npos);
+  CHECK(text.find("mapping.conditioned_action=true\n") != std::string::npos);
+  CHECK(field_keys(c).size() == 12);
+  set_field(c, "w_cycle", "0.5");
+  CHECK(c.w_cycle == 0.5);
+  CHECK(apply_overrides(c, "mapping", {"mapping.epochs=3", "task.eps=0.1"}) == 1);
+  CHECK(c.epochs == 3);
+  CHECK(to_json(c).find("\"batch_size\":256") != std::string::npos);
+  MappingConfig bad;
+  bad.batch_size = 0;
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("mapping.batch_size"));
+  bad = MappingConfig{};
+  bad.validation_fraction = 1.0;
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("mapping.validation_fraction"));
+  bad = MappingConfig{};
+  bad.w_kinematic = -1;
+  CHECK_THROWS_WITH((Map23(Arm2::uniform(), Arm3::uniform(), bad)), Catch::Contains("mapping.w_kinematic"));
+}
+
+TEST_CASE("Mapping fitted on ScriptedReach pairs: errors without and with the kinematic loss",
+          "[transfer][mapping][fit]") {
+  const Recorded& f = recorded();
+  const auto& rp = fitted(false).report;
+  const auto& rk = fitted(true).report;
+  std::printf("Mapping<2,3> on %ld samples of 300 ScriptedReach episodes, %zu DTW pairs (%ld train / %ld validation), "
+              "%d epochs: %.1f s / %.1f s\n",
+              long(f.data.size()), f.dtw.size(), long(rp.train_pairs), long(rp.validation_pairs), rp.epochs, rp.seconds,
+              rk.seconds);
+  print_errors("validation, w_kinematic = 0:", rp.validation);
+  print_errors("validation, w_kinematic = 100:", rk.validation);
+  Map23 refined = fitted(true).map;
+  refined.set_refine_iterations(2);
+  const MappingErrors re = measure_mapping(refined, f.data, f.dtw, refined.source(), refined.target());
+  print_errors("all pairs, w_kin = 100, refine 2:", re);
+  const AnalyticMapping<Arm2, Arm3> oracle;
+  print_errors("all pairs, AnalyticMapping:", measure_mapping(oracle, f.data, f.dtw, oracle.source(), oracle.target()));
+
+  CHECK(rp.validation_pairs > 0);
+  CHECK(rp.train_pairs + rp.validation_pairs == Index(f.dtw.size()));
+  CHECK(rp.loss_history.size() == std::size_t(rp.epochs));
+  CHECK(rp.loss_history.back() < 0.7 * rp.loss_history.front());
+  CHECK(rk.loss_history.back() < 0.7 * rk.loss_history.front());
+  // The kinematic loss is what makes T_s keep the end effector ...
+  CHECK(rp.validation.ee_error_mean > 0.05);
+  CHECK(rk.validation.ee_error_mean < 0.03);
+  CHECK(rk.validation.ee_error_mean < 0.25 * rp.validation.ee_error_mean);
+  CHECK(rk.validation.ee_displacement_error_mean < rp.validation.ee_displacement_error_mean);
+  // ... and with two refinement iterations at inference the error is below 1% of the reach.
+  CHECK(re.ee_error_mean < 0.01);
+}
+
+TEST_CASE("Mapping alignment comparison: time-index pairs against DTW pairs (printed)", "[transfer][mapping][fit]") {
+  const Recorded& f = recorded();
+  MappingConfig cfg;
+  cfg.seed = 7;
+  cfg.epochs = 60;
+  for (const auto how : {Alignment::time, Alignment::nearest}) {
+    const IndexPairs pairs = align(f.data, how);
+    for (const double wk : {0.0, 100.0}) {
+      cfg.w_kinematic = wk;
+      Map23 m;
+      const auto rep = m.fit(f.data, pairs, cfg);
+      const std::string name = concat("validation, ", detail::format_scalar(how), " pairs, w_kin = ", wk, ":");
+      print_errors(name.c_str(), rep.validation);
+      CHECK(std::isfinite(rep.validation.ee_error_mean));
+    }
+  }
+}
+
+TEST_CASE("Mapping inference: batched equals single-sample, outputs are wrapped and clipped", "[transfer][mapping]") {
+  const Recorded& f = recorded();
+  Map23 m = fitted(true).map;
+  const Index B = 50;
+  const Eigen::Matrix<float, 3, Eigen::Dynamic> q = f.data.dst_obs.leftCols(B).topRows(3);
+  const Eigen::Matrix<float, 2, Eigen::Dynamic> a = f.data.src_act.leftCols(B);
+  const Eigen::Matrix<float, 2, Eigen::Dynamic> qs = m.map_joints_batch(q);
+  const Eigen::Matrix<float, 3, Eigen::Dynamic> ad = m.map_action_batch(a, q);
+  for (Index b = 0; b < B; ++b) {
+    CHECK((qs.col(b) - m.map_joints(q.col(b))).norm() < 1e-5f);
+    CHECK((ad.col(b) - m.map_action(a.col(b), q.col(b))).norm() < 1e-5f);
+    CHECK(qs.col(b).cwiseAbs().maxCoeff() <= 1.0f);
+    CHECK(ad.col(b).cwiseAbs().maxCoeff() <= 1.0f + 1e-6f);
+  }
+  m.set_refine_iterations(2);
+  const Eigen::Matrix<float, 2, Eigen::Dynamic> qr = m.map_joints_batch(q);
+  for (Index b = 0; b < B; ++b) CHECK((qr.col(b) - m.map_joints(q.col(b))).norm() < 1e-5f);
+  CHECK_THROWS_WITH(m.set_refine_iterations(-1), Catch::Contains("mapping.refine_iterations"));
+}
+
+TEST_CASE("map_observation maps the joint block and passes the task block (Reach and Push, both mappings)",
+          "[transfer][mapping]") {
+  const Map23& learned = fitted(true).map;
+  const AnalyticMapping<Arm2, Arm3> oracle;
+  Reach3 reach;
+  Push3 push;
+  const Reach3::Observation o = reach.reset(5);
+  const Push3::Observation p = push.reset(5);
+  const auto check_both = [&](const auto& map) {
+    const Vector<float, 4> so = map_observation<Task<Reach>>(map, o);
+    CHECK((so.head<2>() - map.map_joints(o.head<3>())).norm() == 0.0f);
+    CHECK(so.tail<2>() == o.tail<2>());
+    const Vector<float, 10> sp = map_observation<Task<Push>>(map, p);
+    CHECK((sp.head<2>() - map.map_joints(p.head<3>())).norm() == 0.0f);
+    CHECK(sp.tail<8>() == p.tail<8>());
+  };
+  check_both(oracle);
+  check_both(learned);
+  // The same fitted mapping drives the Push environment (types check, actions valid).
+  auto t = make_transferred<Push3>(ScriptedPush<Arm2>{}, learned);
+  const auto a = t.act(p);
+  CHECK(a.allFinite());
+  CHECK(a.cwiseAbs().maxCoeff() <= 1.0f);
+}
+
+TEST_CASE("Zero-shot Reach through the learned mapping (measured)", "[transfer][mapping][zero_shot]") {
+  const int K = 200;
+  ScriptedReach<Arm2> own;
+  const auto base = run_sequential(own, Reach2{}, K, 21);
+  Map23 refined = fitted(true).map;
+  refined.set_refine_iterations(2);
+  auto t_plain = make_transferred<Reach3>(ScriptedReach<Arm2>{}, fitted(false).map);
+  auto t_kin = make_transferred<Reach3>(ScriptedReach<Arm2>{}, fitted(true).map);
+  auto t_ref = make_transferred<Reach3>(ScriptedReach<Arm2>{}, refined);
+  auto t_oracle = make_transferred<Reach3>(ScriptedReach<Arm2>{}, AnalyticMapping<Arm2, Arm3>{});
+  const auto r_plain = run_sequential(t_plain, Reach3{}, K, 21);
+  const auto r_kin = run_sequential(t_kin, Reach3{}, K, 21);
+  const auto r_ref = run_sequential(t_ref, Reach3{}, K, 21);
+  const auto r_oracle = run_sequential(t_oracle, Reach3{}, K, 21);
+  std::printf("zero-shot Reach 2 -> 3 (K=%d): own %.3f; learned w_kin=0 %.3f, w_kin=100 %.3f, w_kin=100 + refine 2 %.3f; "
+              "analytic %.3f\n",
+              K, base.rate(), r_plain.rate(), r_kin.rate(), r_ref.rate(), r_oracle.rate());
+  CHECK(r_oracle.rate() >= 0.95 * base.rate());
+  CHECK(r_ref.rate() >= r_plain.rate());
+}
+
+TEST_CASE("Mapping files: round trip, and refusals naming the mismatch", "[transfer][mapping][io]") {
+  transfer_test::TempDir dir;
+  const Recorded& f = recorded();
+  const Map23& learned = fitted(true).map;
+  const auto path = dir / "map.bin";
+  learned.save(path);
+  const Map23 back = Map23::load(path);
+  CHECK(back.parameters() == learned.parameters());
+  CHECK(fields_equal(back.config(), learned.config()));
+  const Vector<float, 3> q(0.1f, 0.2f, -0.3f);
+  CHECK(back.map_joints(q) == learned.map_joints(q));
+  CHECK(peek_container_header(path).shape_tag == "src_dof=2 dst_dof=3 hidden=64 scalar=float32");
+  CHECK_THROWS_WITH((Mapping<Arm2, PlanarArm<4>>::load(path)),
+                    Catch::Contains("mapping written for other arms") && Catch::Contains("dst_dof=3 in the file, expected dst_dof=4"));
+  CHECK_THROWS_WITH((Mapping<Arm3, Arm2>::load(path)), Catch::Contains("src_dof=2 in the file, expected src_dof=3"));
+  CHECK_THROWS_WITH((Mapping<Arm2, Arm3, 32>::load(path)), Catch::Contains("hidden=64 in the file, expected hidden=32"));
+  std::string bytes = slurp(path);
+  bytes[bytes.size() / 3] = char(bytes[bytes.size() / 3] ^ 1);
+  {
+    std::ofstream out(dir / "bad.bin", std::ios::binary);
+    out << bytes;
+  }
+  CHECK_THROWS_WITH(Map23::load(dir / "bad.bin"), Catch::Contains("checksum"));
+  {
+    std::ofstream out(dir / "short.bin", std::ios::binary);
+    out << bytes.substr(0, 100);
+  }
+  CHECK_THROWS_WITH(Map23::load(dir / "short.bin"), Catch::Contains("truncated"));
+  save_dataset(f.data, dir / "data.bin");
+  CHECK_THROWS_WITH(Map23::load(dir / "data.bin"), Catch::Contains("kind is aligned-dataset, expected mapping"));
+}
+
+TEST_CASE("Mapping::fit checks its inputs and is deterministic", "[transfer][mapping]") {
+  const Recorded& f = recorded();
+  Map23 m;
+  MappingConfig cfg;
+  cfg.epochs = 2;
+  CHECK_THROWS_WITH(m.fit(f.data, IndexPairs{}, cfg), Catch::Contains("pairs"));
+  CHECK_THROWS_WITH(m.fit(f.data, IndexPairs{{0, f.data.size()}}, cfg), Catch::Contains("pair"));
+  Mapping<Arm2, Arm3> other_arm(Arm2::uniform(), Arm3({0.5f, 0.3f, 0.2f}));
+  CHECK_THROWS_WITH(other_arm.fit(f.data, f.dtw, cfg), Catch::Contains("target link 0"));
+  const IndexPairs few(f.dtw.begin(), f.dtw.begin() + 600);
+  Map23 a, b;
+  const auto ra = a.fit(f.data, few, cfg);
+  const auto rb = b.fit(f.data, few, cfg);
+  CHECK(a.parameters() == b.parameters());
+  CHECK(ra.loss_history == rb.loss_history);
+  cfg.seed = 1;
+  b.fit(f.data, few, cfg);
+  CHECK(a.parameters() != b.parameters());
+}
