@@ -12,6 +12,7 @@
 #include <armxfer/env/render.hpp>
 #include <armxfer/env/scripted.hpp>
 #include <armxfer/env/vec_env.hpp>
+#include <armxfer/eval/eval.hpp>
 #include <armxfer/io/io.hpp>
 #include <armxfer/nn/nn.hpp>
 #include <armxfer/rl/checkpoint.hpp>
