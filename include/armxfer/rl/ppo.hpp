@@ -409,7 +409,8 @@ class PPO {
     mb_ret_.resize(1, mb);
     mb_val_.resize(1, mb);
     perm_.resize(std::size_t(n));
-    workers_.resize(std::size_t(cfg_.grad_chunks));
+    // Copies of the networks (a composed network need not be default-constructible).
+    workers_.assign(std::size_t(cfg_.grad_chunks), Worker{policy_.net, critic_, {}, {}, {}, {}});
     pool_ = std::make_unique<ThreadPool>(cfg_.threads);
   }
 
