@@ -3,7 +3,7 @@
 JOBS ?= 2
 STUDY_ARGS ?=
 
-.PHONY: all bootstrap build study test test-release test-sanitize bench docs clean
+.PHONY: all bootstrap build study study-quick demo test test-release test-sanitize bench docs clean
 
 all: build
 
@@ -14,9 +14,21 @@ build: bootstrap
 	cmake --preset release
 	cmake --build --preset release -j $(JOBS)
 
-# The main job.
-study: build
-	./build/release/examples/demo --out results/demo $(STUDY_ARGS)
+# The main job: the transfer study (2-DoF -> 3-DoF, 5 seeds), report in results/default/.
+study: bootstrap
+	cmake --preset release
+	cmake --build --preset release -j $(JOBS) --target armxfer_cli
+	./build/release/apps/armxfer study $(STUDY_ARGS)
+
+# The same pipeline with small budgets (about 2 minutes), report in results/quick/.
+study-quick: bootstrap
+	cmake --preset release
+	cmake --build --preset release -j $(JOBS) --target armxfer_cli
+	./build/release/apps/armxfer study --quick $(STUDY_ARGS)
+
+# The scripted-controller demo (no learning).
+demo: build
+	./build/release/examples/demo --out results/demo
 
 # Builds and runs every test: Release first, then under ASan + UBSan.
 test: test-release test-sanitize

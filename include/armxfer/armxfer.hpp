@@ -18,3 +18,4 @@
 #include <armxfer/rl/checkpoint.hpp>
 #include <armxfer/rl/evaluate.hpp>
 #include <armxfer/rl/train.hpp>
+#include <armxfer/transfer/transfer.hpp>

@@ -6,5 +6,6 @@
 #include <armxfer/transfer/alignment.hpp>
 #include <armxfer/transfer/analytic_mapping.hpp>
 #include <armxfer/transfer/arm_mapping.hpp>
+#include <armxfer/transfer/finetune.hpp>
 #include <armxfer/transfer/mapping.hpp>
 #include <armxfer/transfer/transferred.hpp>

@@ -1,0 +1,542 @@
+#pragma once
+// `armxfer study`: the transfer study of the report, end to end, for a source arm N and a target
+// arm M (see README "The transfer study" and ARCHITECTURE.md "The study, as data flowing through
+// the layers"). Every stage is cached (stages.hpp); the report is rebuilt from the stages on
+// every run.
+#include "cli.hpp"
+#include "stages.hpp"
+
+#include <armxfer/eval/eval.hpp>
+#include <armxfer/transfer/finetune.hpp>
+#include <armxfer/transfer/transfer.hpp>
+
+#include <boost/hana/adapt_struct.hpp>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace armxfer::study {
+
+/// The study's configuration (reflected: `--set study.<field>=<value>`).
+struct StudyConfig {
+  int seeds = 5;                                ///< Seeds; every method runs on each.
+  std::uint64_t first_seed = 1;                 ///< Seeds are first_seed, first_seed + 1, ...
+  int workers = 2;                              ///< Stages run in parallel (one thread each).
+  std::int64_t reach_steps = 1'500'000;         ///< PPO on source Reach and on target Reach (the Reach scratch baseline).
+  std::int64_t src_push_steps = 16'000'000;     ///< PPO on source Push.
+  std::int64_t scratch_push_steps = 24'000'000; ///< PPO from scratch on target Push (the baseline).
+  std::int64_t finetune_push_steps = 2'000'000; ///< Fine-tuning on target Push, per method.
+  std::int64_t finetune_reach_steps = 300'000;  ///< Fine-tuning on target Reach, per method.
+  int eval_points = 8;                          ///< Evaluations per learning curve (plus the one at step 0).
+  int eval_episodes = 100;                      ///< Episodes per evaluation.
+  std::uint64_t eval_seed = 12345;              ///< Base seed of every evaluation (same episodes for all methods).
+  int record_episodes = 200;                    ///< Aligned Reach episodes recorded per seed.
+  int mapping_epochs = 40;                      ///< Epochs of each mapping fit.
+  double kinematic_weight = 100.0;              ///< w_kinematic of the kinematic variant.
+  int refine_iterations = 2;                    ///< Inference-time IK refinement of the kinematic variant.
+  bool freeze_source = false;                   ///< Fine-tuning keeps the source policy network fixed.
+
+  void validate() const {
+    require(seeds >= 1 && seeds <= 64, "study.seeds", seeds, "must be in [1, 64]");
+    require(workers >= 1 && workers <= 64, "study.workers", workers, "must be in [1, 64]");
+    for (auto [name, v] : {std::pair{"study.reach_steps", reach_steps}, {"study.src_push_steps", src_push_steps},
+                           {"study.scratch_push_steps", scratch_push_steps},
+                           {"study.finetune_push_steps", finetune_push_steps},
+                           {"study.finetune_reach_steps", finetune_reach_steps}})
+      require(v >= 4096, name, v, "must be >= 4096 (one PPO iteration)");
+    require(eval_points >= 1, "study.eval_points", eval_points, "must be >= 1");
+    require(eval_episodes >= 1, "study.eval_episodes", eval_episodes, "must be >= 1");
+    require(record_episodes >= 2, "study.record_episodes", record_episodes, "must be >= 2 (train/validation split)");
+    require(mapping_epochs >= 1, "study.mapping_epochs", mapping_epochs, "must be >= 1");
+    require_non_negative("study.kinematic_weight", kinematic_weight);
+    require(refine_iterations >= 0 && refine_iterations <= 100, "study.refine_iterations", refine_iterations,
+            "must be in [0, 100]");
+  }
+
+  /// The `--quick` configuration: 2 seeds and small budgets (a smoke run, not a result).
+  static StudyConfig quick() {
+    StudyConfig c;
+    c.seeds = 2;
+    c.reach_steps = 600'000;
+    c.src_push_steps = 3'000'000;
+    c.scratch_push_steps = 3'000'000;
+    c.finetune_push_steps = 400'000;
+    c.finetune_reach_steps = 200'000;
+    c.eval_points = 4;
+    c.eval_episodes = 50;
+    c.record_episodes = 60;
+    c.mapping_epochs = 15;
+    return c;
+  }
+};
+
+}  // namespace armxfer::study
+
+BOOST_HANA_ADAPT_STRUCT(armxfer::study::StudyConfig, seeds, first_seed, workers, reach_steps, src_push_steps,
+                        scratch_push_steps, finetune_push_steps, finetune_reach_steps, eval_points, eval_episodes,
+                        eval_seed, record_episodes, mapping_epochs, kinematic_weight, refine_iterations, freeze_source);
+
+namespace armxfer::study {
+
+inline constexpr std::string_view library_version = "0.1.0";
+
+/// The methods compared on the target, in report order.
+enum class Method { scratch, random, naive, time, dtw, kinematic, analytic };
+inline constexpr std::array<Method, 5> transfer_methods{Method::naive, Method::time, Method::dtw, Method::kinematic,
+                                                        Method::analytic};
+inline constexpr std::array<Method, 3> learned_methods{Method::time, Method::dtw, Method::kinematic};
+
+inline std::string method_name(Method m) {
+  switch (m) {
+    case Method::scratch: return "scratch";
+    case Method::random: return "random";
+    case Method::naive: return "naive";
+    case Method::time: return "time";
+    case Method::dtw: return "dtw";
+    case Method::kinematic: return "kinematic";
+    case Method::analytic: return "analytic";
+  }
+  return "?";
+}
+
+inline std::string method_label(Method m) {
+  switch (m) {
+    case Method::scratch: return "PPO from scratch";
+    case Method::random: return "random policy";
+    case Method::naive: return "naive (copy joints)";
+    case Method::time: return "time-aligned, pair + cycle (report)";
+    case Method::dtw: return "DTW-aligned, pair + cycle";
+    case Method::kinematic: return "time-aligned + kinematic + conditioned T_a";
+    case Method::analytic: return "analytic oracle";
+  }
+  return "?";
+}
+
+/// Everything the command line gives the study.
+struct StudyArgs {
+  std::string name = "default";
+  std::filesystem::path out = "results";
+  bool quick = false;
+  bool quiet = false;
+  std::vector<std::string> overrides;  // study.*, ppo.*, mapping.*
+};
+
+/// A uniformly random policy in [-1, 1]^A (the zero of the normalised score).
+template <class E>
+struct RandomPolicy {
+  static constexpr int obs_dim = E::obs_dim;  ///< Observation size.
+  static constexpr int act_dim = E::act_dim;  ///< Action size.
+  mutable Rng rng;                            ///< Its stream.
+  typename E::Action act(const typename E::Observation&) const {
+    typename E::Action a;
+    for (int i = 0; i < act_dim; ++i) a[i] = float(rng.uniform(-1.0, 1.0));
+    return a;
+  }
+};
+
+inline void write_eval(JsonWriter& w, const EvalStats& s) {
+  w.begin_object()
+      .field("episodes", s.episodes)
+      .field("success_rate", s.success_rate)
+      .field("mean_return", s.mean_return)
+      .field("mean_final_distance", s.mean_final_distance)
+      .field("mean_length", s.mean_length)
+      .end_object();
+}
+
+inline void save_eval(const std::filesystem::path& p, const EvalStats& s) {
+  JsonWriter w(2);
+  write_eval(w, s);
+  w.save(p);
+}
+
+inline void save_curve(const std::filesystem::path& p, const std::vector<CurvePoint>& pts) {
+  CsvWriter c(curve_columns());
+  for (const auto& q : pts)
+    c.row(double(q.timesteps), 0.0, q.eval.success_rate, q.eval.mean_return, q.eval.mean_final_distance,
+          q.eval.mean_length);
+  c.save(p);
+}
+
+/// One seed's learning curve of one metric (curve.csv column).
+inline Curve load_curve(const std::filesystem::path& p, const std::string& column, double step_offset = 0) {
+  const CsvTable t = read_csv(p);
+  const std::size_t s = t.column_index("timesteps"), v = t.column_index(column);
+  Curve c;
+  for (const auto& r : t.rows) {
+    c.steps.push_back(r[s] + step_offset);
+    c.values.push_back(r[v]);
+  }
+  return c;
+}
+
+/// The study for source arm N and target arm M.
+template <int N, int M>
+class Study {
+ public:
+  using SrcArm = PlanarArm<N>;
+  using DstArm = PlanarArm<M>;
+  template <class T>
+  using Src = cli::Types<N, T>;
+  template <class T>
+  using Dst = cli::Types<M, T>;
+  using Learned = Mapping<SrcArm, DstArm>;
+  using Analytic = AnalyticMapping<SrcArm, DstArm>;
+  using Naive = NaiveMapping<SrcArm, DstArm>;
+  using Dataset = AlignedDataset<N, M>;
+
+  Study(const StudyArgs& a) : args_(a), cfg_(a.quick ? StudyConfig::quick() : StudyConfig{}) {
+    for (const auto& o : a.overrides) {
+      const auto [key, value] = split_override(o);
+      if (key.rfind("study.", 0) != 0 && key.rfind("ppo.", 0) != 0 && key.rfind("mapping.", 0) != 0)
+        throw std::invalid_argument(concat("--set ", o, ": key must start with study., ppo. or mapping."));
+    }
+    apply_overrides(cfg_, "study", a.overrides);
+    apply_overrides(ppo_, "ppo", a.overrides);
+    apply_overrides(mapping_, "mapping", a.overrides);
+    ppo_.threads = 1;  // one thread per stage; stages run in parallel
+    cfg_.validate();
+    ppo_.validate();
+    mapping_.epochs = cfg_.mapping_epochs;
+    mapping_.validate();
+    dir_ = a.out / a.name;
+    stages_ = dir_ / "stages";
+  }
+
+  int run() {
+    namespace fs = std::filesystem;
+    fs::create_directories(stages_);
+    write_config();
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<StageTask> tasks;
+    Progress prog;
+    plan(tasks, prog);
+    if (!args_.quiet)
+      std::fprintf(stderr, "[study] %s: %d -> %d DoF, %d seeds, %zu stages (%d cached), %.1fM env steps to run, %d workers\n",
+                   dir_.string().c_str(), N, M, cfg_.seeds, tasks.size(), cached_, double(prog.planned) / 1e6,
+                   cfg_.workers);
+    run_tasks(tasks, cfg_.workers, prog, args_.quiet);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    report();
+    JsonWriter w(2);
+    w.begin_object().field("wall_seconds", wall).field("stages", int(tasks.size())).field("cached_stages", cached_)
+        .field("env_steps_run", double(prog.steps.load())).end_object();
+    w.save(dir_ / "timing.json");
+    std::printf("study %s: %d -> %d DoF, %d seeds, %.0f s (%d of %zu stages cached) -> %s\n", args_.name.c_str(), N, M,
+                cfg_.seeds, wall, cached_, tasks.size(), (dir_ / "report.html").string().c_str());
+    return 0;
+  }
+
+ private:
+  // ---- stage descriptions (keys) ------------------------------------------------------------
+
+  std::string ppo_text(std::int64_t steps, std::uint64_t seed) const {
+    PPOConfig c = ppo_;
+    c.total_timesteps = steps;
+    c.seed = seed;
+    return concat(to_text(c, "ppo"), "\neval_points=", cfg_.eval_points, " eval_episodes=", cfg_.eval_episodes,
+                  " eval_seed=", cfg_.eval_seed);
+  }
+  std::string seed_name(const char* what, int s) const { return concat(what, "-s", s); }
+
+  struct SeedStages {
+    Stage reach_src, reach_dst, record, push_src, push_scratch;
+    std::map<Method, Stage> maps;                       // learned methods
+    std::map<std::pair<int, Method>, Stage> transfers;  // (task 0 reach / 1 push, method)
+  };
+
+  Stage stage(const std::string& name, const std::string& text) {
+    Stage st = make_stage(stages_, name, concat("armxfer ", library_version, " N=", N, " M=", M, "\n", text));
+    descriptions_[st.dir.string()] = concat("armxfer ", library_version, " N=", N, " M=", M, "\n", text);
+    return st;
+  }
+
+  MappingConfig mapping_config(Method m, std::uint64_t seed) const {
+    MappingConfig c = mapping_;
+    c.seed = seed;
+    c.conditioned_action = false;
+    c.w_kinematic = 0;
+    c.refine_iterations = 0;
+    if (m == Method::kinematic) {
+      c.conditioned_action = true;
+      c.w_kinematic = cfg_.kinematic_weight;
+      c.refine_iterations = cfg_.refine_iterations;
+    }
+    return c;
+  }
+  static Alignment alignment_of(Method m) { return m == Method::dtw ? Alignment::dtw : Alignment::time; }
+
+  // ---- planning -------------------------------------------------------------------------------
+
+  void plan(std::vector<StageTask>& tasks, Progress& prog) {
+    seeds_.clear();
+    for (int k = 0; k < cfg_.seeds; ++k) {
+      const int s = int(cfg_.first_seed) + k;
+      SeedStages ss;
+      ss.reach_src = stage(seed_name("reach-src", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)));
+      ss.reach_dst = stage(seed_name("reach-dst", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)));
+      ss.record = stage(seed_name("record", s), concat("episodes=", cfg_.record_episodes, " seed=", s, "\n", ss.reach_src.key,
+                                                       " ", ss.reach_dst.key));
+      for (Method m : learned_methods)
+        ss.maps[m] = stage(seed_name(("map-" + method_name(m)).c_str(), s),
+                           concat(to_text(mapping_config(m, std::uint64_t(s)), "mapping"), "\nalign=",
+                                  int(alignment_of(m)), "\n", ss.record.key));
+      ss.push_src = stage(seed_name("push-src", s), ppo_text(cfg_.src_push_steps, std::uint64_t(s)));
+      ss.push_scratch = stage(seed_name("push-scratch", s), ppo_text(cfg_.scratch_push_steps, std::uint64_t(s)));
+      for (int task = 0; task < 2; ++task)
+        for (Method m : transfer_methods) {
+          const Stage& pol = task == 0 ? ss.reach_src : ss.push_src;
+          const std::string mk = std::find(learned_methods.begin(), learned_methods.end(), m) != learned_methods.end()
+                                     ? ss.maps[m].key
+                                     : method_name(m);
+          const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
+          ss.transfers[{task, m}] =
+              stage(seed_name(concat("xfer-", task == 0 ? "reach" : "push", "-", method_name(m)).c_str(), s),
+                    concat(ppo_text(steps, derive_seed(std::uint64_t(s), 500 + std::uint64_t(m))), "\nfreeze=",
+                           cfg_.freeze_source, "\npolicy=", pol.key, " mapping=", mk));
+        }
+      seeds_.push_back(ss);
+    }
+    // Tasks, longest first within what is ready: scratch and source Push, then the Reach chain.
+    cached_ = 0;
+    auto add = [&](const Stage& st, std::vector<std::size_t> deps, std::int64_t steps, std::function<void()> fn) {
+      const bool done = st.done();
+      cached_ += done;
+      if (!done) prog.planned += steps;
+      tasks.push_back({st.name, std::move(deps), done ? std::function<void()>([] {}) : std::move(fn), done ? 0 : steps});
+      return tasks.size() - 1;
+    };
+    std::vector<std::size_t> push_src_idx, scratch_idx;
+    for (int k = 0; k < cfg_.seeds; ++k) {
+      const SeedStages& ss = seeds_[std::size_t(k)];
+      const auto seed = cfg_.first_seed + std::uint64_t(k);
+      scratch_idx.push_back(add(ss.push_scratch, {}, cfg_.scratch_push_steps, [this, &ss, seed, &prog] {
+        train_stage<Dst<Task<Push>>>(ss.push_scratch, DstArm::uniform(), cfg_.scratch_push_steps, seed, prog);
+      }));
+      push_src_idx.push_back(add(ss.push_src, {}, cfg_.src_push_steps, [this, &ss, seed, &prog] {
+        train_stage<Src<Task<Push>>>(ss.push_src, SrcArm::uniform(), cfg_.src_push_steps, seed, prog);
+      }));
+    }
+    for (int k = 0; k < cfg_.seeds; ++k) {
+      const SeedStages& ss = seeds_[std::size_t(k)];
+      const auto seed = cfg_.first_seed + std::uint64_t(k);
+      const auto rs = add(ss.reach_src, {}, cfg_.reach_steps, [this, &ss, seed, &prog] {
+        train_stage<Src<Task<Reach>>>(ss.reach_src, SrcArm::uniform(), cfg_.reach_steps, seed, prog);
+      });
+      const auto rd = add(ss.reach_dst, {}, cfg_.reach_steps, [this, &ss, seed, &prog] {
+        train_stage<Dst<Task<Reach>>>(ss.reach_dst, DstArm::uniform(), cfg_.reach_steps, seed, prog);
+      });
+      const auto rec = add(ss.record, {rs, rd}, 0, [this, &ss, seed] { record_stage(ss, seed); });
+      std::map<Method, std::size_t> map_idx;
+      for (Method m : learned_methods)
+        map_idx[m] = add(ss.maps.at(m), {rec}, 0, [this, &ss, m, seed] { fit_stage(ss, m, seed); });
+      for (int task = 0; task < 2; ++task)
+        for (Method m : transfer_methods) {
+          std::vector<std::size_t> deps{task == 0 ? rs : push_src_idx[std::size_t(k)]};
+          if (map_idx.count(m)) deps.push_back(map_idx[m]);
+          const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
+          add(ss.transfers.at({task, m}), deps, steps, [this, &ss, task, m, seed, &prog] {
+            if (task == 0) transfer_stage<Task<Reach>>(ss, ss.reach_src, m, seed, prog);
+            else transfer_stage<Task<Push>>(ss, ss.push_src, m, seed, prog);
+          });
+        }
+    }
+  }
+
+  // ---- stages ---------------------------------------------------------------------------------
+
+  TrainOptions train_options(std::int64_t steps) const {
+    TrainOptions o;
+    o.eval_every = std::max<std::int64_t>(1, steps / cfg_.eval_points);
+    o.eval_episodes = cfg_.eval_episodes;
+    o.eval_seed = cfg_.eval_seed;
+    o.progress = false;
+    return o;
+  }
+
+  template <class T, class Arm>
+  void train_stage(const Stage& st, const Arm& arm, std::int64_t steps, std::uint64_t seed, Progress& prog) {
+    build_stage(st, describe(st), [&](const std::filesystem::path& dir) {
+      PPOConfig c = ppo_;
+      c.total_timesteps = steps;
+      c.seed = seed;
+      PPO<typename T::Policy, typename T::Critic> ppo(c);
+      VecEnv<typename T::E> env(c.num_envs, arm, typename T::E::task_type());
+      TrainOptions o = train_options(steps);
+      o.out_dir = dir;
+      const auto curve = train_ppo(ppo, env, o, [&](const IterationLog&) { prog.steps += c.batch_size(); });
+      save_eval(dir / "eval.json", curve.back().eval);
+    });
+  }
+
+  template <class TaskT>
+  auto load_policy(const Stage& st, bool src) const {
+    if constexpr (true) {
+      (void)src;
+    }
+    using T = Src<TaskT>;
+    auto ck = load_checkpoint<typename T::Policy, typename T::Critic, typename T::E>(st / "checkpoint.bin");
+    return ck.ppo.policy();
+  }
+  template <class TaskT>
+  auto load_dst_policy(const Stage& st) const {
+    using T = Dst<TaskT>;
+    auto ck = load_checkpoint<typename T::Policy, typename T::Critic, typename T::E>(st / "checkpoint.bin");
+    return ck.ppo.policy();
+  }
+
+  void record_stage(const SeedStages& ss, std::uint64_t seed) {
+    build_stage(ss.record, describe(ss.record), [&](const std::filesystem::path& dir) {
+      auto ps = load_policy<Task<Reach>>(ss.reach_src, true);
+      auto pd = load_dst_policy<Task<Reach>>(ss.reach_dst);
+      const Env<SrcArm, Task<Reach>> es;
+      const Env<DstArm, Task<Reach>> ed;
+      const Dataset d = record_aligned<SrcArm, DstArm>(ps, pd, es, ed, cfg_.record_episodes, derive_seed(seed, 77));
+      save_dataset(d, dir / "dataset.bin");
+      double dst_steps = 0, src_succ = 0, dst_succ = 0;
+      for (Index e = 0; e < d.episodes(); ++e) {
+        dst_steps += d.dst_steps[e];
+        src_succ += d.src_success[e];
+        dst_succ += d.dst_success[e];
+      }
+      JsonWriter w(2);
+      w.begin_object().field("episodes", int(d.episodes())).field("samples", double(d.size()))
+          .field("target_env_steps", dst_steps).field("source_success", src_succ / double(d.episodes()))
+          .field("target_success", dst_succ / double(d.episodes())).end_object();
+      w.save(dir / "record.json");
+    });
+  }
+
+  void fit_stage(const SeedStages& ss, Method m, std::uint64_t seed) {
+    const Stage& st = ss.maps.at(m);
+    build_stage(st, describe(st), [&](const std::filesystem::path& dir) {
+      const Dataset d = load_dataset<N, M>(ss.record / "dataset.bin");
+      const MappingConfig mc = mapping_config(m, seed);
+      Learned map(SrcArm::uniform(), DstArm::uniform(), mc);
+      const IndexPairs pairs = align(d, alignment_of(m));
+      const MappingReport rep = map.fit(d, pairs, mc);
+      map.save(dir / "mapping.bin");
+      JsonWriter w(2);
+      const MappingErrors& v = rep.validation;
+      w.begin_object().field("pairs", double(pairs.size())).field("train_pairs", double(rep.train_pairs))
+          .field("validation_pairs", double(rep.validation_pairs)).field("train_loss", rep.train_loss)
+          .field("joint_pair_error", v.joint_pair_error).field("action_pair_error", v.action_pair_error)
+          .field("joint_cycle_error_dst", v.joint_cycle_error_dst).field("joint_cycle_error_src", v.joint_cycle_error_src)
+          .field("action_cycle_error_src", v.action_cycle_error_src).field("action_cycle_error_dst", v.action_cycle_error_dst)
+          .field("ee_error_mean", v.ee_error_mean).field("ee_error_max", v.ee_error_max)
+          .field("ee_displacement_error_mean", v.ee_displacement_error_mean).end_object();
+      w.save(dir / "mapping.json");
+    });
+  }
+
+  template <class TaskT, class Policy, class Map>
+  void zero_shot_and_finetune(const std::filesystem::path& dir, const Policy& policy, const Map& map, std::int64_t steps,
+                              std::uint64_t seed, Progress& prog) {
+    using E = Env<DstArm, TaskT>;
+    const E eval_env;
+    const Transferred<Policy, Map> zero_shot(policy, map);
+    save_eval(dir / "zeroshot.json", evaluate(zero_shot, eval_env, cfg_.eval_episodes, cfg_.eval_seed));
+    PPOConfig c = ppo_;
+    c.total_timesteps = steps;
+    c.seed = seed;
+    auto ft = make_finetune_policy(policy, map, cfg_.freeze_source);
+    PPO<decltype(ft), typename Dst<TaskT>::Critic> ppo(c, ft);
+    VecEnv<E> env(c.num_envs);
+    const auto curve = train_ppo(ppo, env, train_options(steps), [&](const IterationLog&) { prog.steps += c.batch_size(); });
+    save_curve(dir / "curve.csv", curve);
+    save_eval(dir / "eval.json", curve.back().eval);
+  }
+
+  template <class TaskT>
+  void transfer_stage(const SeedStages& ss, const Stage& policy_stage, Method m, std::uint64_t seed, Progress& prog) {
+    const int task = std::is_same_v<TaskT, Task<Reach>> ? 0 : 1;
+    const Stage& st = ss.transfers.at({task, m});
+    build_stage(st, describe(st), [&](const std::filesystem::path& dir) {
+      const auto policy = load_policy<TaskT>(policy_stage, true);
+      const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
+      const std::uint64_t ft_seed = derive_seed(seed, 500 + std::uint64_t(m));
+      if (m == Method::naive) {
+        zero_shot_and_finetune<TaskT>(dir, policy, Naive{}, steps, ft_seed, prog);
+      } else if (m == Method::analytic) {
+        zero_shot_and_finetune<TaskT>(dir, policy, Analytic{}, steps, ft_seed, prog);
+      } else {
+        const Learned map = Learned::load(ss.maps.at(m) / "mapping.bin");
+        zero_shot_and_finetune<TaskT>(dir, policy, map, steps, ft_seed, prog);
+      }
+    });
+  }
+
+  std::string describe(const Stage& st) const { return descriptions_.at(st.dir.string()); }
+
+  void write_config() const {
+    JsonWriter w(2);
+    w.begin_object()
+        .field("library", "armxfer")
+        .field("version", std::string(library_version))
+        .field("name", args_.name)
+        .field("quick", args_.quick)
+        .field("source_dof", N)
+        .field("target_dof", M)
+        .key("study").value(cfg_)
+        .key("ppo").value(ppo_)
+        .key("mapping").value(mapping_)
+        .key("reach").value(Task<Reach>::Params{})
+        .key("push").value(Task<Push>::Params{})
+        .key("overrides").value(args_.overrides)
+        .end_object();
+    w.save(dir_ / "config.json");
+  }
+
+  // ---- the report -----------------------------------------------------------------------------
+
+  struct MethodResult {
+    std::vector<EvalStats> zero_shot, final_eval;
+    std::vector<Curve> success, ret;
+    std::vector<TransferMetrics> metrics;        // on success-rate curves
+    std::vector<TransferMetrics> return_metrics; // on return curves
+    std::vector<double> normalized_zero_shot;
+    std::vector<double> ttt_with_reach;          // time to threshold + recording + target Reach training
+  };
+
+  static EvalStats read_eval(const std::filesystem::path& p) {
+    const JsonValue v = parse_json(read_text_file(p), p.string());
+    EvalStats s;
+    s.episodes = v.at("episodes").as_integer<int>();
+    s.success_rate = v.at("success_rate").as_double();
+    s.mean_return = v.at("mean_return").as_double();
+    s.mean_final_distance = v.at("mean_final_distance").as_double();
+    s.mean_length = v.at("mean_length").as_double();
+    return s;
+  }
+
+  template <class Fn>
+  static Interval ci_of(const std::vector<double>& xs, Fn&&) {
+    std::vector<double> f;
+    for (double x : xs)
+      if (std::isfinite(x)) f.push_back(x);
+    if (f.empty()) return Interval{};
+    return bootstrap_ci(f, 0.95, 10000, 7);
+  }
+  static Interval ci(const std::vector<double>& xs) { return ci_of(xs, 0); }
+
+  void report();
+
+  StudyArgs args_;
+  StudyConfig cfg_;
+  PPOConfig ppo_;
+  MappingConfig mapping_;
+  std::filesystem::path dir_, stages_;
+  std::vector<SeedStages> seeds_;
+  std::map<std::string, std::string> descriptions_;
+  int cached_ = 0;
+};
+
+}  // namespace armxfer::study
+
+#include "study_report.hpp"

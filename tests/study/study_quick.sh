@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Runs `armxfer study --quick` and checks the structure of its outputs and sanity bounds on its
+# numbers; then runs it again and checks that every stage is reused and the summary is identical.
+# Usage: study_quick.sh <armxfer> <out_root>
+set -euo pipefail
+bin=$1
+root=$2
+rm -rf "$root"
+mkdir -p "$root"
+"$bin" study --quick --out "$root" --quiet
+dir=$root/quick
+for f in config.json summary.json timing.json REPORT.md report.html curves_push.svg curves_push_finetune.svg \
+         curves_reach.svg curves_reach_finetune.svg zeroshot_push.svg zeroshot_reach.svg push_transfer.svg \
+         mapping_error_time.svg mapping_error_dtw.svg mapping_error_kinematic.svg; do
+  [[ -s $dir/$f ]] || { echo "missing or empty: $dir/$f"; exit 1; }
+done
+ls "$dir"/stages | grep -q '^xfer-push-kinematic-s2-' || { echo "no stage for seed 2"; exit 1; }
+if ! command -v python3 > /dev/null; then echo "python3 not installed: skipping the number checks"; exit 77; fi
+python3 - "$dir" <<'PY'
+import json, sys, math
+d = sys.argv[1]
+s = json.load(open(d + "/summary.json"))
+c = json.load(open(d + "/config.json"))
+assert c["version"] and c["study"]["seeds"] == 2, c
+def iv(x, lo=-math.inf, hi=math.inf, what=""):
+    assert x["n"] >= 1, (what, x)
+    assert x["lo"] <= x["mean"] <= x["hi"], (what, x)
+    assert lo <= x["mean"] <= hi, (what, x)
+for task in ("push", "reach"):
+    t = s["tasks"][task]
+    assert set(t["methods"]) == {"naive", "time", "dtw", "kinematic", "analytic"}, t["methods"].keys()
+    iv(t["scratch"]["success"], 0, 1, task + " scratch")
+    iv(t["random"]["success"], 0, 0.1, task + " random")
+    for m, r in t["methods"].items():
+        for k in ("zero_shot_success", "finetuned_success", "asymptotic"):
+            iv(r[k], 0, 1, task + " " + m + " " + k)
+        iv(r["zero_shot_return"], -1000, 20, task + " " + m)
+        iv(r["zero_shot_final_distance"], 0, 2.5, task + " " + m)
+# The analytic oracle keeps a good part of the source Reach policy's success (quick budgets).
+reach = s["tasks"]["reach"]["methods"]
+assert reach["analytic"]["zero_shot_success"]["mean"] >= 0.3, reach["analytic"]
+# A mapping fitted on the recorded pairs is far better than chance on the end effector.
+for m in ("time", "dtw", "kinematic"):
+    e = s["mappings"][m]["ee_error_mean"]["mean"]
+    assert 0 < e < 0.3, (m, e)
+assert s["mappings"]["kinematic"]["ee_error_mean"]["mean"] < s["mappings"]["time"]["ee_error_mean"]["mean"], s["mappings"]
+html = open(d + "/report.html").read()
+assert html.count("<figure class=\"armxfer-figure\"") >= 10 and "src=\"http" not in html
+print("quick study outputs OK")
+PY
+cp "$dir/summary.json" "$root/summary.first.json"
+"$bin" study --quick --out "$root" --quiet
+python3 - "$dir" <<'PY'
+import json, sys
+t = json.load(open(sys.argv[1] + "/timing.json"))
+assert t["cached_stages"] == t["stages"] and t["env_steps_run"] == 0, t
+print("second run reused all", t["stages"], "stages")
+PY
+cmp "$root/summary.first.json" "$dir/summary.json"
+echo "summary identical on the cached run"

@@ -1,0 +1,15 @@
+# Tests of `armxfer study` (LABELS study): the --quick study's outputs and numbers, its report in
+# headless Chromium, the stage cache, and a kill -9 in the middle of a run. Included by
+# tests/CMakeLists.txt after tests/eval/tests.cmake (alphabetical), which defines
+# armxfer_add_html_check.
+if(TARGET armxfer_cli)
+  set(_study_dir ${PROJECT_BINARY_DIR}/study-test)
+  add_test(NAME study/quick_outputs
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/study_quick.sh $<TARGET_FILE:armxfer_cli> ${_study_dir})
+  set_tests_properties(study/quick_outputs PROPERTIES LABELS study TIMEOUT 900 SKIP_RETURN_CODE 77
+                       FIXTURES_SETUP study_quick_report RUN_SERIAL TRUE)
+  armxfer_add_html_check(study/report_html_chromium ${_study_dir}/quick/report.html study_quick_report LABELS study)
+  add_test(NAME study/kill_resume_identical
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/kill_resume.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/study-kill)
+  set_tests_properties(study/kill_resume_identical PROPERTIES LABELS study TIMEOUT 900 RUN_SERIAL TRUE)
+endif()
