@@ -6,6 +6,7 @@
 // with a stage.json marker written last, so a run killed at any point leaves either a finished
 // stage or nothing; a second run reuses finished stages and redoes the rest.
 #include <armxfer/core/error.hpp>
+#include <armxfer/core/reflect.hpp>
 #include <armxfer/io/binary.hpp>
 
 #include <atomic>
@@ -62,7 +63,10 @@ inline void build_stage(const Stage& stage, const std::string& description,
   namespace fs = std::filesystem;
   if (stage.done()) return;
   const fs::path tmp = stage.dir.string() + ".partial-" + std::to_string(::getpid());
-  fs::remove_all(tmp);
+  // Partial directories of this stage left by a killed run are garbage: remove them.
+  const std::string stale = stage.dir.filename().string() + ".partial-";
+  for (const auto& e : fs::directory_iterator(stage.dir.parent_path()))
+    if (e.path().filename().string().rfind(stale, 0) == 0) fs::remove_all(e.path());
   fs::create_directories(tmp);
   build(tmp);
   write_file_atomic(tmp / "stage.json",
