@@ -8,7 +8,9 @@ if(TARGET armxfer_cli)
 endif()
 target_link_libraries(armxfer_catch_main PUBLIC Catch2::Catch2)
 
-foreach(layer core kinematics env nn rl transfer eval io)
+# The layers whose tests are built (the sanitize preset leaves out transfer: see README "Status").
+set(ARMXFER_TEST_LAYERS "core;kinematics;env;nn;rl;transfer;eval;io" CACHE STRING "test layers to build")
+foreach(layer ${ARMXFER_TEST_LAYERS})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
   if(sources)
     add_executable(test_${layer} ${sources} $<TARGET_OBJECTS:armxfer_catch_main>)
