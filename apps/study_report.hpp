@@ -135,13 +135,14 @@ void Study<N, M>::report() {
     const std::int64_t ft_steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
     // Scratch and random.
     std::vector<Curve> scratch_succ, scratch_ret;
-    std::vector<EvalStats> scratch_final, random_eval;
+    std::vector<EvalStats> scratch_final, random_eval, source_eval;
     for (int k = 0; k < S; ++k) {
       const SeedStages& ss = seeds_[std::size_t(k)];
       const Stage& st = task == 0 ? ss.reach_dst : ss.push_scratch;
       scratch_succ.push_back(load_curve(st / "curve.csv", "eval/success_rate"));
       scratch_ret.push_back(load_curve(st / "curve.csv", "eval/mean_return"));
       scratch_final.push_back(read_eval(st / "eval.json"));
+      source_eval.push_back(read_eval((task == 0 ? ss.reach_src : ss.push_src) / "eval.json"));
       RandomPolicy<Env<DstArm, Task<Reach>>> rr{Rng(derive_seed(cfg_.first_seed + std::uint64_t(k), 999))};
       RandomPolicy<Env<DstArm, Task<Push>>> rp{Rng(derive_seed(cfg_.first_seed + std::uint64_t(k), 999))};
       random_eval.push_back(task == 0 ? evaluate(rr, Env<DstArm, Task<Reach>>(), cfg_.eval_episodes, cfg_.eval_seed)
@@ -181,6 +182,12 @@ void Study<N, M>::report() {
     detail::write_interval(js, plateau);
     js.field("steps", double(task == 0 ? cfg_.reach_steps : cfg_.scratch_push_steps));
     js.end_object();
+    js.key("source_policy_on_source_arm").begin_object();
+    js.key("success");
+    detail::write_interval(js, ci(col(source_eval, succ)));
+    js.key("return");
+    detail::write_interval(js, ci(col(source_eval, retf)));
+    js.end_object();
     js.key("random").begin_object();
     js.key("success");
     detail::write_interval(js, ci(col(random_eval, succ)));
@@ -194,7 +201,7 @@ void Study<N, M>::report() {
     sec.heading = task == 0 ? "Target Reach" : "Target Push (the report's transfer task)";
     Table zt;
     zt.title = concat("Target ", tname, ": zero-shot and after fine-tuning (", ft_steps, " target steps)");
-    zt.header = {"method", "zero-shot success", "zero-shot return", "normalised zero-shot return", "zero-shot final dist",
+    zt.header = {"method", "zero-shot success", "of the source's success", "zero-shot return", "normalised zero-shot return", "zero-shot final dist",
                  "fine-tuned success", "fine-tuned return"};
     Table tt;
     tt.title = concat("Target ", tname, ": transfer metrics (Taylor & Stone 2009) on the success-rate curve; threshold = 0.9 x scratch final success = ",
@@ -202,11 +209,13 @@ void Study<N, M>::report() {
     tt.header = {"method", "jumpstart", "asymptotic", "total reward (AUC / steps)", "transfer ratio (return AUC)",
                  "time to threshold (fine-tune steps)", "+ recording steps", "+ recording + target Reach PPO",
                  "speed-up vs scratch (all counted)"};
-    zt.rows.push_back({method_label(Method::random), format_interval(ci(col(random_eval, succ))),
+    zt.rows.push_back({method_label(Method::random), format_interval(ci(col(random_eval, succ))), "",
                        format_interval(ci(col(random_eval, retf)), 1), "0 (by definition)",
                        format_interval(ci(col(random_eval, dist))), "", ""});
+    zt.rows.push_back({concat("source policy on the ", N, "-DoF arm (reference)"), format_interval(ci(col(source_eval, succ))), "1",
+                       format_interval(ci(col(source_eval, retf)), 1), "", format_interval(ci(col(source_eval, dist))), "", ""});
     zt.rows.push_back({method_label(Method::scratch) + concat(" (", task == 0 ? cfg_.reach_steps : cfg_.scratch_push_steps, " steps)"),
-                       "", "", "1 (by definition)", "", format_interval(scratch_s),
+                       "", "", "", "1 (by definition)", "", format_interval(scratch_s),
                        format_interval(ci(col(scratch_final, retf)), 1)});
     tt.rows.push_back({method_label(Method::scratch), "0", fmt(scratch_s.mean), "", "0", detail::fmt_steps(scratch_ttt_ci),
                        "", "", "1"});
@@ -231,10 +240,13 @@ void Study<N, M>::report() {
       const bool is_learned = std::find(learned_methods.begin(), learned_methods.end(), m) != learned_methods.end();
       std::vector<EvalStats> zs, fin;
       std::vector<Curve> cs, cr;
-      std::vector<double> jump, asym, auc, ratio, ttt, ttt_rec, ttt_all, speed, norm;
+      std::vector<double> jump, asym, auc, ratio, ttt, ttt_rec, ttt_all, speed, norm, kept;
       for (int k = 0; k < S; ++k) {
         const Stage& st = seeds_[std::size_t(k)].transfers.at({task, m});
         zs.push_back(read_eval(st / "zeroshot.json"));
+        kept.push_back(source_eval[std::size_t(k)].success_rate > 0
+                           ? zs.back().success_rate / source_eval[std::size_t(k)].success_rate
+                           : NAN);
         fin.push_back(read_eval(st / "eval.json"));
         cs.push_back(load_curve(st / "curve.csv", "eval/success_rate"));
         cr.push_back(load_curve(st / "curve.csv", "eval/mean_return"));
@@ -285,6 +297,7 @@ void Study<N, M>::report() {
       put("zero_shot_return", ci(col(zs, retf)));
       put("zero_shot_final_distance", ci(col(zs, dist)));
       put("normalized_zero_shot_return", norm_ci);
+      put("zero_shot_success_kept_of_source", ci(kept));
       put("finetuned_success", ci(col(fin, succ)));
       put("finetuned_return", ci(col(fin, retf)));
       put("finetuned_final_distance", ci(col(fin, dist)));
@@ -298,7 +311,8 @@ void Study<N, M>::report() {
       put("speedup_vs_scratch_all_counted", ci(speed));
       js.field("seeds_reaching_threshold", reached);
       js.end_object();
-      zt.rows.push_back({method_label(m), format_interval(ci(col(zs, succ))), format_interval(ci(col(zs, retf)), 1),
+      zt.rows.push_back({method_label(m), format_interval(ci(col(zs, succ))), format_interval(ci(kept)),
+                         format_interval(ci(col(zs, retf)), 1),
                          format_interval(norm_ci), format_interval(ci(col(zs, dist))), format_interval(ci(col(fin, succ))),
                          format_interval(ci(col(fin, retf)), 1)});
       tt.rows.push_back({method_label(m), format_interval(ci(jump)), format_interval(ci(asym)), format_interval(ci(auc)),
