@@ -333,6 +333,19 @@ inline std::string viridis(double t) {
   return std::string(buf, 7);
 }
 
+/// The value (y) axis of a chart: the data range [lo, hi], replaced by `opt.y_min` / `opt.y_max`
+/// where they are set, widened to unit length when empty; ticks rounded outwards on automatic ends.
+inline Axis value_axis(double lo, double hi, const ChartOptions& opt) {
+  const bool auto_lo = !std::isfinite(opt.y_min), auto_hi = !std::isfinite(opt.y_max);
+  if (!auto_lo) lo = opt.y_min;
+  if (!auto_hi) hi = opt.y_max;
+  if (hi <= lo) {
+    if (auto_hi) hi = lo + 1;
+    else lo = hi - 1;
+  }
+  return make_axis(lo, hi, 5, auto_lo, auto_hi);
+}
+
 }  // namespace detail
 
 /// A line chart of learning curves: per series, the band's `lo..hi` as a translucent polygon
@@ -377,16 +390,8 @@ inline std::string viridis(double t) {
   }
   if (!(x_lo <= x_hi)) x_lo = 0, x_hi = 1;
   if (!(y_lo <= y_hi)) y_lo = 0, y_hi = 1;
-  const bool auto_lo = !std::isfinite(opt.y_min), auto_hi = !std::isfinite(opt.y_max);
-  if (!auto_lo) y_lo = opt.y_min;
-  if (!auto_hi) y_hi = opt.y_max;
-  if (y_hi <= y_lo) {
-    if (auto_hi) y_hi = y_lo + 1;
-    else y_lo = y_hi - 1;
-  }
-
   detail::PlotArea p;
-  p.y = detail::make_axis(y_lo, y_hi, 5, auto_lo, auto_hi);
+  p.y = detail::value_axis(y_lo, y_hi, opt);
   p.x = detail::make_axis(x_lo, x_hi, 6, true, true);
   const double font = 12;
   const double legend_w =
@@ -488,16 +493,8 @@ inline std::string viridis(double t) {
   const double headroom = 0.1 * (y_hi - y_lo);  // room for the value labels
   if (y_hi > 0) y_hi += headroom;
   if (y_lo < 0) y_lo -= headroom;
-  const bool auto_lo = !std::isfinite(opt.y_min), auto_hi = !std::isfinite(opt.y_max);
-  if (!auto_lo) y_lo = opt.y_min;
-  if (!auto_hi) y_hi = opt.y_max;
-  if (y_hi <= y_lo) {
-    if (auto_hi) y_hi = y_lo + 1;
-    else y_lo = y_hi - 1;
-  }
-
   detail::PlotArea p;
-  p.y = detail::make_axis(y_lo, y_hi, 5, auto_lo, auto_hi);
+  p.y = detail::value_axis(y_lo, y_hi, opt);
   p.x = detail::Axis{0, 1, 1, {}};
   const double left = 30 + detail::text_width(std::string(detail::longest_tick_label(p.y), '0'), 11) + 10;
   p.x0 = left;
