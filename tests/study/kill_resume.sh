@@ -16,7 +16,9 @@ args=(study --quick --quiet --set study.seeds=1 --set study.reach_steps=200000 -
 pid=$!
 # Kill it once some, but not all, stages are finished.
 for _ in $(seq 1 600); do
-  n=$(find "$root/b/run/stages" -maxdepth 2 -name stage.json 2> /dev/null | wc -l)
+  # The stages folder appears only once the run has started: until then find fails, and under
+  # `set -e -o pipefail` that must not end this script while the run goes on in the background.
+  n=$(find "$root/b/run/stages" -maxdepth 2 -name stage.json 2> /dev/null | wc -l || true)
   if (( n >= 3 )); then break; fi
   sleep 0.1
 done
