@@ -101,3 +101,26 @@ TEST_CASE("results are identical whatever the thread count", "[rl]") {
   other.seed = 8;
   CHECK(run(other) != p1);
 }
+
+TEST_CASE("critic warm-up: only the critic learns in the first iterations, then the policy too", "[rl]") {
+  PPOConfig c = small_config();
+  c.critic_warmup_iterations = 3;
+  PPO<Pol2, Cri2> ppo(c);
+  VecEnv<E2> env(c.num_envs);
+  const Eigen::VectorXf policy0 = ppo.policy().net.params();
+  const auto log_std0 = ppo.policy().log_std;
+  Eigen::VectorXf critic_before = ppo.critic().params();
+  for (int it = 1; it <= 3; ++it) {
+    ppo.iterate(env);
+    CHECK(ppo.policy().net.params() == policy0);
+    CHECK(ppo.policy().log_std == log_std0);
+    CHECK(ppo.critic().params() != critic_before);
+    critic_before = ppo.critic().params();
+  }
+  ppo.iterate(env);
+  CHECK(ppo.policy().net.params() != policy0);
+  CHECK(ppo.policy().log_std != log_std0);
+  PPOConfig bad = small_config();
+  bad.critic_warmup_iterations = -1;
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("ppo.critic_warmup_iterations") && Catch::Contains("-1"));
+}

@@ -54,6 +54,7 @@ struct PPOConfig {
   bool norm_adv = true;           ///< Normalise advantages per minibatch.
   bool normalize_obs = true;      ///< Running observation normalisation (saved with the policy).
   double init_log_std = -0.5;     ///< Initial log standard deviation of the Gaussian.
+  int critic_warmup_iterations = 0;  ///< First iterations in which only the critic learns (the policy and its log-std stay fixed): for fine-tuning a given policy under a fresh critic, whose first advantages are noise.
   int threads = 2;                ///< Threads (never changes results).
   int grad_chunks = 2;            ///< Fixed split of each minibatch (changes results; keep fixed).
   std::uint64_t seed = 1;         ///< Seed of everything random in the run.
@@ -84,6 +85,7 @@ struct PPOConfig {
     require(std::isfinite(target_kl), "ppo.target_kl", target_kl, "must be finite (<= 0 disables)");
     require(std::isfinite(init_log_std) && init_log_std > -10 && init_log_std < 3, "ppo.init_log_std", init_log_std,
             "must be in (-10, 3)");
+    require(critic_warmup_iterations >= 0, "ppo.critic_warmup_iterations", critic_warmup_iterations, "must be >= 0");
     require(threads >= 1 && threads <= 256, "ppo.threads", threads, "must be in [1, 256]");
     require(grad_chunks >= 1 && minibatch_size % grad_chunks == 0, "ppo.grad_chunks", grad_chunks,
             concat("must be >= 1 and divide ppo.minibatch_size = ", minibatch_size));
@@ -536,8 +538,10 @@ class PPO {
           log_std_grad *= s;
         }
         clip_grad_norm(critic_.grads(), cfg_.max_grad_norm);
-        actor_opt_->step(policy_.net.params(), policy_.net.grads(), lr);
-        log_std_opt_->step(policy_.log_std, log_std_grad, lr);
+        if (iteration_ > cfg_.critic_warmup_iterations) {
+          actor_opt_->step(policy_.net.params(), policy_.net.grads(), lr);
+          log_std_opt_->step(policy_.log_std, log_std_grad, lr);
+        }
         critic_opt_->step(critic_.params(), critic_.grads(), lr);
         if (!policy_.net.params().allFinite() || !critic_.params().allFinite() || !policy_.log_std.allFinite())
           throw NumericalError(concat("PPO: non-finite parameter after the update in iteration ", iteration_));
@@ -594,4 +598,5 @@ class PPO {
 
 BOOST_HANA_ADAPT_STRUCT(armxfer::PPOConfig, total_timesteps, num_envs, n_steps, epochs, minibatch_size, learning_rate,
                         anneal_lr, gamma, gae_lambda, clip_coef, clip_vloss, ent_coef, vf_coef, max_grad_norm,
-                        target_kl, norm_adv, normalize_obs, init_log_std, threads, grad_chunks, seed);
+                        target_kl, norm_adv, normalize_obs, init_log_std, critic_warmup_iterations, threads,
+                        grad_chunks, seed);
