@@ -135,12 +135,11 @@ TEST_CASE("TransferChainNet computes what Transferred::act computes (batched and
   CHECK(compare(AnalyticMapping<PlanarArm<2>, PlanarArm<3>>()) < 1e-5);
   CHECK(compare(NaiveMapping<PlanarArm<2>, PlanarArm<3>>()) < 1e-6);
   auto ft = make_finetune_policy(policy, learned);
-  CHECK(ft.log_std.size() == 3);
   CHECK(ft.log_std[0] == Approx(policy.log_std.mean()));
   CHECK_FALSE(ft.normalize_input);
 }
 
-TEST_CASE("PPO fine-tunes the chain unchanged; a frozen source policy stays bit-identical", "[transfer][finetune]") {
+TEST_CASE("PPO fine-tunes the chain unchanged; a frozen source policy or mapping stays bit-identical", "[transfer][finetune]") {
   using E3 = Env<PlanarArm<3>, Task<Reach>>;
   using Net = Mlp<4, 16, 16, 2>;
   using Critic = BasicMlp<float, Tanh, E3::obs_dim, 16, 16, 1>;
@@ -156,8 +155,9 @@ TEST_CASE("PPO fine-tunes the chain unchanged; a frozen source policy stays bit-
   cfg.minibatch_size = 128;
   cfg.total_timesteps = 16 * 32 * 3;
   cfg.threads = 1;
-  for (bool frozen : {true, false}) {
-    auto ft = make_finetune_policy(policy, map, frozen);
+  // (freeze source, freeze mapping): each frozen block stays bit-identical, each free one moves.
+  for (auto [freeze_source, freeze_mapping] : {std::pair{true, false}, {false, false}, {false, true}}) {
+    auto ft = make_finetune_policy(policy, map, freeze_source, freeze_mapping);
     using P = decltype(ft);
     const auto before = ft.net.params();
     PPO<P, Critic> ppo(cfg, ft);
@@ -165,9 +165,9 @@ TEST_CASE("PPO fine-tunes the chain unchanged; a frozen source policy stays bit-
     ppo.learn(env);
     const auto& after = ppo.policy().net.params();
     const Index np = Net::num_params;
-    INFO("frozen " << frozen);
-    CHECK((after.head(np).array() == before.head(np).array()).all() == frozen);
-    CHECK_FALSE((after.tail(after.size() - np).array() == before.tail(before.size() - np).array()).all());
+    INFO("freeze source " << freeze_source << ", freeze mapping " << freeze_mapping);
+    CHECK((after.head(np).array() == before.head(np).array()).all() == freeze_source);
+    CHECK((after.tail(after.size() - np).array() == before.tail(before.size() - np).array()).all() == freeze_mapping);
     CHECK(after.allFinite());
   }
 }

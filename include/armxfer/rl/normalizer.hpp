@@ -76,6 +76,8 @@ class RunningNormalizer {
   [[nodiscard]] const Vector<Scalar, Dim>& shift() const noexcept { return shift_; }
   /// Per-entry scale 1 / sqrt(var + eps).
   [[nodiscard]] const Vector<Scalar, Dim>& scale() const noexcept { return scale_; }
+  /// The normalised values are clipped to [-clip, clip].
+  [[nodiscard]] Scalar clip() const noexcept { return clip_; }
 
  private:
   void refresh() {

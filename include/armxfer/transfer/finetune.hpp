@@ -134,17 +134,15 @@ class TransferChainNet {
   using ParamVector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;      ///< All parameters, flat.
   using InputBatch = Eigen::Matrix<Scalar, in_dim, Eigen::Dynamic>;  ///< Target observations.
   using OutputBatch = Eigen::Matrix<Scalar, out_dim, Eigen::Dynamic>;///< Target action means.
-  using Normalizer = RunningNormalizer<PolicyNet::in_dim, Scalar>;   ///< The source normaliser.
 
   /// The chain of the source policy `policy` (its mean network and, when it normalises its input,
   /// its normaliser, frozen) through `map`. `fd_step`: the finite-difference step (in action
   /// units) for a fixed mapping's `T_a`.
   template <class Policy>
   TransferChainNet(const Policy& policy, Map map, Scalar fd_step = Scalar(1e-2))
-      : map_(std::move(map)), net_(policy.net), normalize_(policy.normalize_input), fd_step_(fd_step) {
+      : map_(std::move(map)), net_(policy.net), normalize_(policy.normalize_input), normalizer_(policy.normalizer),
+        fd_step_(fd_step) {
     require(std::isfinite(double(fd_step)) && fd_step > 0, "TransferChainNet: fd_step", fd_step, "must be > 0");
-    shift_ = policy.normalizer.shift();
-    scale_ = policy.normalizer.scale();
     if constexpr (learned) {
       ts_ = map_.joint_net();
       ta_ = map_.action_net();
@@ -176,6 +174,13 @@ class TransferChainNet {
   void freeze_policy(bool frozen) noexcept { freeze_policy_ = frozen; }
   /// Whether the source policy's network is frozen.
   [[nodiscard]] bool policy_frozen() const noexcept { return freeze_policy_; }
+  /// Keeps a learned mapping's `T_s` and `T_a` networks fixed (their gradient is not accumulated).
+  /// With `refine_iterations > 0` the refined `T_s` barely depends on its network, so its gradient
+  /// (taken as if the refinement were the identity) only moves the network away from where the
+  /// refinement converges.
+  void freeze_mapping(bool frozen) noexcept { freeze_mapping_ = frozen; }
+  /// Whether the mapping's networks are frozen (always true in effect for a fixed mapping).
+  [[nodiscard]] bool mapping_frozen() const noexcept { return freeze_mapping_; }
   /// The mapping (for a learned one: as constructed; the fine-tuned networks are in `params()`).
   [[nodiscard]] const Map& mapping() const noexcept { return map_; }
 
@@ -202,9 +207,11 @@ class TransferChainNet {
     src_obs_.bottomRows(task_dim) = x.bottomRows(task_dim);
     src_joints_ = src_obs_.topRows(src_dof);
     if (normalize_) {
-      src_in_ = ((src_obs_.colwise() - shift_).array().colwise() * scale_.array()).matrix();
-      clip_mask_ = (src_in_.array().abs() <= clip_).template cast<Scalar>();
-      src_in_ = src_in_.cwiseMax(-clip_).cwiseMin(clip_);
+      // The normaliser's own formula, keeping where it clips (zero gradient there) for backward.
+      const Scalar clip = normalizer_.clip();
+      src_in_ = ((src_obs_.colwise() - normalizer_.shift()).array().colwise() * normalizer_.scale().array()).matrix();
+      clip_mask_ = (src_in_.array().abs() <= clip).template cast<Scalar>();
+      src_in_ = src_in_.cwiseMax(-clip).cwiseMin(clip);
     } else {
       src_in_ = src_obs_;
     }
@@ -235,7 +242,7 @@ class TransferChainNet {
     if constexpr (learned) o.template head<src_dof>() = refine_one(wrap_joints<Scalar, src_dof>(ts_.forward(q)), q);
     else o.template head<src_dof>() = map_.map_joints(q);
     o.template tail<task_dim>() = x.template tail<task_dim>();
-    if (normalize_) o = ((o - shift_).array() * scale_.array()).cwiseMax(-clip_).cwiseMin(clip_).matrix();
+    if (normalize_) o = normalizer_.normalize(o);
     const Vector<Scalar, src_dof> mu = net_.forward(o).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
     Vector<Scalar, dst_dof> a;
     if constexpr (learned) {
@@ -274,10 +281,11 @@ class TransferChainNet {
     if (!freeze_policy_) grads_.segment(off, PolicyNet::num_params) += net_.grads();
     off += PolicyNet::num_params;
     if constexpr (learned) {
+      if (freeze_mapping_) return;
       // d L / d s: through the normaliser (scale, zero where clipped), then T_s (wrap and the
       // refinement correction have derivative 1).
       Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic> d_s = d_src_in.topRows(src_dof);
-      if (normalize_) d_s = (d_s.array().colwise() * scale_.template head<src_dof>().array() * clip_mask_.topRows(src_dof).array()).matrix();
+      if (normalize_) d_s = (d_s.array().colwise() * normalizer_.scale().template head<src_dof>().array() * clip_mask_.topRows(src_dof).array()).matrix();
       ts_.zero_grad();
       ts_.backward(d_s);
       grads_.segment(off, Map::JointNet::num_params) += ts_.grads();
@@ -318,17 +326,8 @@ class TransferChainNet {
     return refine_one(s, Vector<Scalar, dst_dof>(q_.col(b)));
   }
   Vector<Scalar, src_dof> refine_one(const Vector<Scalar, src_dof>& s, const Vector<Scalar, dst_dof>& q) const {
-    if constexpr (learned) {
-      const int iters = map_.config().refine_iterations;
-      if (iters <= 0) return s;
-      const auto& src = map_.source();
-      const auto& dst = map_.target();
-      const Vector<Scalar, 2> p = dst.end_effector(q * pi_v<Scalar>) * (src.reach() / dst.reach());
-      IkOptions opt;
-      opt.max_iterations = iters;
-      opt.tolerance = 1e-7;
-      return wrap_joints<Scalar, src_dof>(Vector<Scalar, src_dof>(src.inverse_kinematics_from(p, s * pi_v<Scalar>, opt).q / pi_v<Scalar>));
-    } else {
+    if constexpr (learned) return map_.refine_source_joints(q, s);
+    else {
       (void)q;
       return s;
     }
@@ -360,12 +359,12 @@ class TransferChainNet {
   mutable typename detail::ChainMappingNets<Map>::JointNet ts_{};
   mutable typename detail::ChainMappingNets<Map>::ActionNet ta_{};
   bool normalize_ = true;
+  RunningNormalizer<PolicyNet::in_dim, Scalar> normalizer_;  // the source policy's, frozen
   Scalar fd_step_;
-  Scalar clip_ = Scalar(10);
-  Vector<Scalar, PolicyNet::in_dim> shift_, scale_;
   ParamVector params_, grads_;
   mutable bool dirty_ = false;
   bool freeze_policy_ = false;
+  bool freeze_mapping_ = false;
   // Workspace of the last batched forward.
   Eigen::Matrix<Scalar, dst_dof, Eigen::Dynamic> q_, pre_, d_pre_;
   Eigen::Matrix<Scalar, PolicyNet::in_dim, Eigen::Dynamic> src_obs_, src_in_, clip_mask_;
@@ -377,14 +376,17 @@ class TransferChainNet {
 /// The `GaussianPolicy` that fine-tunes `Transferred<Policy, Map>`: mean `TransferChainNet` of
 /// `policy` through `map`, no input normalisation, and a log-std in the target action space set to
 /// the mean of the source policy's log-std (so exploration starts where the source ended).
+/// `freeze_source` / `freeze_mapping`: see `TransferChainNet::freeze_policy` / `freeze_mapping`.
 template <class Policy, ArmMapping Map>
 GaussianPolicy<TransferChainNet<typename Policy::net_type, Map>> make_finetune_policy(const Policy& policy, Map map,
-                                                                                     bool freeze_source = false) {
+                                                                                     bool freeze_source = false,
+                                                                                     bool freeze_mapping = false) {
   using Chain = TransferChainNet<typename Policy::net_type, Map>;
   using LogStd = Vector<typename Policy::Scalar, Chain::out_dim>;
   GaussianPolicy<Chain> p{Chain(policy, std::move(map)), LogStd::Constant(policy.log_std.mean()),
                           RunningNormalizer<Chain::in_dim, typename Policy::Scalar>(), false};
   p.net.freeze_policy(freeze_source);
+  p.net.freeze_mapping(freeze_mapping);
   return p;
 }
 

@@ -317,6 +317,13 @@ class Mapping {
   [[nodiscard]] SrcJoints map_joints(const DstJoints& q_dst) const {
     return refine(dst_, src_, q_dst, wrap_joints(ts_.forward(q_dst)));
   }
+  /// The inference-time refinement of `T_s`: `guess` (normalised source joints) after
+  /// `config().refine_iterations` damped-least-squares steps towards the target arm's end effector
+  /// at `q_dst`, in units of the reach (`guess` itself when that is 0). `map_joints(q)` is this
+  /// applied to the wrapped `joint_net()` output.
+  [[nodiscard]] SrcJoints refine_source_joints(const DstJoints& q_dst, const SrcJoints& guess) const {
+    return refine(dst_, src_, q_dst, guess);
+  }
   /// `T_s^-1`: target joints (normalised, wrapped to [-1, 1)) for source joints `q_src` (normalised).
   [[nodiscard]] DstJoints unmap_joints(const SrcJoints& q_src) const {
     return refine(src_, dst_, q_src, wrap_joints(tsi_.forward(q_src)));
