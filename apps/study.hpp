@@ -28,7 +28,7 @@ struct StudyConfig {
   int seeds = 5;                                ///< Seeds; every method runs on each.
   std::uint64_t first_seed = 1;                 ///< Seeds are first_seed, first_seed + 1, ...
   int workers = 2;                              ///< Stages run in parallel (one thread each).
-  std::int64_t reach_steps = 1'500'000;         ///< PPO on source Reach and on target Reach (the Reach scratch baseline).
+  std::int64_t reach_steps = 3'000'000;         ///< PPO on source Reach and on target Reach (the Reach scratch baseline).
   std::int64_t src_push_steps = 16'000'000;     ///< PPO on source Push.
   std::int64_t scratch_push_steps = 24'000'000; ///< PPO from scratch on target Push (the baseline).
   std::int64_t finetune_push_steps = 2'000'000; ///< Fine-tuning on target Push, per method.
@@ -41,6 +41,9 @@ struct StudyConfig {
   double kinematic_weight = 100.0;              ///< w_kinematic of the kinematic variant.
   int refine_iterations = 2;                    ///< Inference-time IK refinement of the kinematic variant.
   bool freeze_source = false;                   ///< Fine-tuning keeps the source policy network fixed.
+  double finetune_learning_rate = 1e-4;         ///< Adam step size of fine-tuning (ppo.learning_rate trains from scratch).
+  int finetune_critic_warmup = 10;              ///< Fine-tuning's first iterations train only the fresh critic (ppo.critic_warmup_iterations).
+  bool finetune_freeze_mapping = true;          ///< Fine-tuning keeps a learned mapping's networks fixed.
 
   void validate() const {
     require(seeds >= 1 && seeds <= 64, "study.seeds", seeds, "must be in [1, 64]");
@@ -57,6 +60,8 @@ struct StudyConfig {
     require_non_negative("study.kinematic_weight", kinematic_weight);
     require(refine_iterations >= 0 && refine_iterations <= 100, "study.refine_iterations", refine_iterations,
             "must be in [0, 100]");
+    require_positive("study.finetune_learning_rate", finetune_learning_rate);
+    require(finetune_critic_warmup >= 0, "study.finetune_critic_warmup", finetune_critic_warmup, "must be >= 0");
   }
 
   /// The `--quick` configuration: 2 seeds and small budgets (a smoke run, not a result).
@@ -80,7 +85,8 @@ struct StudyConfig {
 
 BOOST_HANA_ADAPT_STRUCT(armxfer::study::StudyConfig, seeds, first_seed, workers, reach_steps, src_push_steps,
                         scratch_push_steps, finetune_push_steps, finetune_reach_steps, eval_points, eval_episodes,
-                        eval_seed, record_episodes, mapping_epochs, kinematic_weight, refine_iterations, freeze_source);
+                        eval_seed, record_episodes, mapping_epochs, kinematic_weight, refine_iterations, freeze_source,
+                        finetune_learning_rate, finetune_critic_warmup, finetune_freeze_mapping);
 
 namespace armxfer::study {
 
@@ -236,10 +242,19 @@ class Study {
  private:
   // ---- stage descriptions (keys) ------------------------------------------------------------
 
-  std::string ppo_text(std::int64_t steps, std::uint64_t seed) const {
+  /// The PPO configuration of a training stage (`finetune`: of a fine-tuning one).
+  PPOConfig ppo_config(std::int64_t steps, std::uint64_t seed, bool finetune = false) const {
     PPOConfig c = ppo_;
     c.total_timesteps = steps;
     c.seed = seed;
+    if (finetune) {
+      c.learning_rate = cfg_.finetune_learning_rate;
+      c.critic_warmup_iterations = cfg_.finetune_critic_warmup;
+    }
+    return c;
+  }
+  std::string ppo_text(std::int64_t steps, std::uint64_t seed, bool finetune = false) const {
+    const PPOConfig c = ppo_config(steps, seed, finetune);
     return concat(to_text(c, "ppo"), "\neval_points=", cfg_.eval_points, " eval_episodes=", cfg_.eval_episodes,
                   " eval_seed=", cfg_.eval_seed);
   }
@@ -298,8 +313,8 @@ class Study {
           const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
           ss.transfers[{task, m}] =
               stage(seed_name(concat("xfer-", task == 0 ? "reach" : "push", "-", method_name(m)).c_str(), s),
-                    concat(ppo_text(steps, derive_seed(std::uint64_t(s), 500 + std::uint64_t(m))), "\nfreeze=",
-                           cfg_.freeze_source, "\npolicy=", pol.key, " mapping=", mk));
+                    concat(ppo_text(steps, derive_seed(std::uint64_t(s), 500 + std::uint64_t(m)), true), "\nfreeze=",
+                           cfg_.freeze_source, " freeze_mapping=", cfg_.finetune_freeze_mapping, "\npolicy=", pol.key, " mapping=", mk));
         }
       seeds_.push_back(ss);
     }
@@ -363,9 +378,7 @@ class Study {
   template <class T, class Arm>
   void train_stage(const Stage& st, const Arm& arm, std::int64_t steps, std::uint64_t seed, Progress& prog) {
     build_stage(st, describe(st), [&](const std::filesystem::path& dir) {
-      PPOConfig c = ppo_;
-      c.total_timesteps = steps;
-      c.seed = seed;
+      const PPOConfig c = ppo_config(steps, seed);
       PPO<typename T::Policy, typename T::Critic> ppo(c);
       VecEnv<typename T::E> env(c.num_envs, arm, typename T::E::task_type());
       TrainOptions o = train_options(steps);
@@ -375,26 +388,17 @@ class Study {
     });
   }
 
-  template <class TaskT>
-  auto load_policy(const Stage& st, bool src) const {
-    if constexpr (true) {
-      (void)src;
-    }
-    using T = Src<TaskT>;
-    auto ck = load_checkpoint<typename T::Policy, typename T::Critic, typename T::E>(st / "checkpoint.bin");
-    return ck.ppo.policy();
-  }
-  template <class TaskT>
-  auto load_dst_policy(const Stage& st) const {
-    using T = Dst<TaskT>;
+  /// The trained policy in a PPO stage `st` of training kind `T` (`Src<...>` or `Dst<...>`).
+  template <class T>
+  static typename T::Policy load_policy(const Stage& st) {
     auto ck = load_checkpoint<typename T::Policy, typename T::Critic, typename T::E>(st / "checkpoint.bin");
     return ck.ppo.policy();
   }
 
   void record_stage(const SeedStages& ss, std::uint64_t seed) {
     build_stage(ss.record, describe(ss.record), [&](const std::filesystem::path& dir) {
-      auto ps = load_policy<Task<Reach>>(ss.reach_src, true);
-      auto pd = load_dst_policy<Task<Reach>>(ss.reach_dst);
+      auto ps = load_policy<Src<Task<Reach>>>(ss.reach_src);
+      auto pd = load_policy<Dst<Task<Reach>>>(ss.reach_dst);
       const Env<SrcArm, Task<Reach>> es;
       const Env<DstArm, Task<Reach>> ed;
       const Dataset d = record_aligned<SrcArm, DstArm>(ps, pd, es, ed, cfg_.record_episodes, derive_seed(seed, 77));
@@ -442,10 +446,8 @@ class Study {
     const E eval_env;
     const Transferred<Policy, Map> zero_shot(policy, map);
     save_eval(dir / "zeroshot.json", evaluate(zero_shot, eval_env, cfg_.eval_episodes, cfg_.eval_seed));
-    PPOConfig c = ppo_;
-    c.total_timesteps = steps;
-    c.seed = seed;
-    auto ft = make_finetune_policy(policy, map, cfg_.freeze_source);
+    const PPOConfig c = ppo_config(steps, seed, true);
+    auto ft = make_finetune_policy(policy, map, cfg_.freeze_source, cfg_.finetune_freeze_mapping);
     PPO<decltype(ft), typename Dst<TaskT>::Critic> ppo(c, ft);
     VecEnv<E> env(c.num_envs);
     const auto curve = train_ppo(ppo, env, train_options(steps), [&](const IterationLog&) { prog.steps += c.batch_size(); });
@@ -458,7 +460,7 @@ class Study {
     const int task = std::is_same_v<TaskT, Task<Reach>> ? 0 : 1;
     const Stage& st = ss.transfers.at({task, m});
     build_stage(st, describe(st), [&](const std::filesystem::path& dir) {
-      const auto policy = load_policy<TaskT>(policy_stage, true);
+      const auto policy = load_policy<Src<TaskT>>(policy_stage);
       const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
       const std::uint64_t ft_seed = derive_seed(seed, 500 + std::uint64_t(m));
       if (m == Method::naive) {
@@ -515,15 +517,14 @@ class Study {
     return s;
   }
 
-  template <class Fn>
-  static Interval ci_of(const std::vector<double>& xs, Fn&&) {
+  /// 95% percentile-bootstrap interval of the finite values of `xs` (empty when there are none).
+  static Interval ci(const std::vector<double>& xs) {
     std::vector<double> f;
     for (double x : xs)
       if (std::isfinite(x)) f.push_back(x);
     if (f.empty()) return Interval{};
     return bootstrap_ci(f, 0.95, 10000, 7);
   }
-  static Interval ci(const std::vector<double>& xs) { return ci_of(xs, 0); }
 
   void report();
 

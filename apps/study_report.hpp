@@ -364,7 +364,7 @@ void Study<N, M>::report() {
                            "Zero-shot success of each method; scratch's final success for reference."});
     if (task == 1) {
       // The target arm pushing the ball under the best learned transfer (seed first_seed, episode 0).
-      const auto policy = load_policy<Task<Push>>(seeds_[0].push_src, true);
+      const auto policy = load_policy<Src<Task<Push>>>(seeds_[0].push_src);
       const Learned map = Learned::load(seeds_[0].maps.at(best_learned) / "mapping.bin");
       const Transferred<std::decay_t<decltype(policy)>, Learned> tp(policy, map);
       Env<DstArm, Task<Push>> env;
@@ -427,8 +427,11 @@ void Study<N, M>::report() {
       "Kinematic: time-aligned pairs, plus the kinematic-consistency loss through the arms' Jacobians, T_a conditioned on "
       "the target joints, and IK refinement of T_s at inference.",
       "Analytic oracle: T_s = IK_src(FK_dst), T_a = damped J_dst^+ J_src; needs no data.",
-      "Fine-tuning: PPO on the target with the policy T_a(mu(T_s(s))) whose Gaussian head lives in the target action "
-      "space; every parameter on the chain (source policy, T_s, T_a) is trained; a fresh critic."};
+      concat("Fine-tuning: PPO on the target with the policy T_a(mu(T_s(s))) whose Gaussian head lives in the target "
+             "action space; a fresh critic, trained alone for the first ", cfg_.finetune_critic_warmup,
+             " iterations; learning rate ", cfg_.finetune_learning_rate, "; trained: ",
+             cfg_.freeze_source ? "" : "the source policy network, ",
+             cfg_.finetune_freeze_mapping ? "" : "a learned mapping's T_s and T_a networks, ", "the log-std.")};
   doc.sections.push_back(goals);
   for (auto& s : task_secs) doc.sections.push_back(std::move(s));
   doc.sections.push_back(maps_sec);
