@@ -46,16 +46,19 @@ inline void check_overrides(const std::vector<std::string>& overrides) {
   }
 }
 
-inline void write_eval_json(const std::filesystem::path& path, const EvalStats& s, std::int64_t timesteps) {
-  JsonWriter w(2);
-  w.begin_object()
-      .field("timesteps", timesteps)
-      .field("episodes", s.episodes)
+/// The fields of an evaluation, into an open JSON object (the eval.json files of train and study).
+inline JsonWriter& write_eval_fields(JsonWriter& w, const EvalStats& s) {
+  return w.field("episodes", s.episodes)
       .field("success_rate", s.success_rate)
       .field("mean_return", s.mean_return)
       .field("mean_final_distance", s.mean_final_distance)
-      .field("mean_length", s.mean_length)
-      .end_object();
+      .field("mean_length", s.mean_length);
+}
+
+inline void write_eval_json(const std::filesystem::path& path, const EvalStats& s, std::int64_t timesteps) {
+  JsonWriter w(2);
+  w.begin_object().field("timesteps", timesteps);
+  write_eval_fields(w, s).end_object();
   w.save(path);
 }
 

@@ -146,19 +146,10 @@ struct RandomPolicy {
   }
 };
 
-inline void write_eval(JsonWriter& w, const EvalStats& s) {
-  w.begin_object()
-      .field("episodes", s.episodes)
-      .field("success_rate", s.success_rate)
-      .field("mean_return", s.mean_return)
-      .field("mean_final_distance", s.mean_final_distance)
-      .field("mean_length", s.mean_length)
-      .end_object();
-}
-
 inline void save_eval(const std::filesystem::path& p, const EvalStats& s) {
   JsonWriter w(2);
-  write_eval(w, s);
+  w.begin_object();
+  cli::write_eval_fields(w, s).end_object();
   w.save(p);
 }
 

@@ -412,7 +412,10 @@ void Study<N, M>::report() {
   gt.rows.push_back({"best learned mapping: normalised zero-shot Push return >= 0.6", concat(best, ": ", fmt(norm)),
                      norm >= 0.6 ? "yes" : "no"});
   gt.rows.push_back({"fine-tuning from it reaches the threshold with >= 5x fewer target steps than scratch (alignment counted)",
-                     concat(best, ": ", fmt(speed, 2), "x"), speed >= 5 ? "yes" : "no"});
+                     std::isfinite(speed)
+                         ? concat(best, ": ", fmt(speed, 2), "x")
+                         : concat(best, ": no seed on which both it and scratch reach the threshold"),
+                     speed >= 5 ? "yes" : "no"});
   goals.tables.push_back(gt);
 
   ReportSection methods;
