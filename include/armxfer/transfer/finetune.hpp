@@ -179,7 +179,7 @@ class TransferChainNet {
   /// (taken as if the refinement were the identity) only moves the network away from where the
   /// refinement converges.
   void freeze_mapping(bool frozen) noexcept { freeze_mapping_ = frozen; }
-  /// Whether the mapping's networks are frozen (always true in effect for a fixed mapping).
+  /// Whether `freeze_mapping(true)` is in effect (a fixed mapping has no networks to train either way).
   [[nodiscard]] bool mapping_frozen() const noexcept { return freeze_mapping_; }
   /// The mapping (for a learned one: as constructed; the fine-tuned networks are in `params()`).
   [[nodiscard]] const Map& mapping() const noexcept { return map_; }
