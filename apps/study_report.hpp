@@ -293,35 +293,41 @@ void Study<N, M>::report() {
         js.key(k2);
         detail::write_interval(js, iv);
       };
-      put("zero_shot_success", ci(col(zs, succ)));
-      put("zero_shot_return", ci(col(zs, retf)));
-      put("zero_shot_final_distance", ci(col(zs, dist)));
+      // Each interval once: the summary, the tables and the bars show the same numbers.
+      const Interval zs_succ = ci(col(zs, succ)), zs_ret = ci(col(zs, retf)), zs_dist = ci(col(zs, dist));
+      const Interval kept_ci = ci(kept), fin_succ = ci(col(fin, succ)), fin_ret = ci(col(fin, retf));
+      const Interval fin_dist = ci(col(fin, dist)), jump_ci = ci(jump), asym_ci = ci(asym), auc_ci = ci(auc);
+      const Interval ratio_ci = ci(ratio), ttt_ci = ci(ttt), ttt_rec_ci = ci(ttt_rec), ttt_all_ci = ci(ttt_all);
+      const Interval speed_ci = ci(speed);
+      put("zero_shot_success", zs_succ);
+      put("zero_shot_return", zs_ret);
+      put("zero_shot_final_distance", zs_dist);
       put("normalized_zero_shot_return", norm_ci);
-      put("zero_shot_success_kept_of_source", ci(kept));
-      put("finetuned_success", ci(col(fin, succ)));
-      put("finetuned_return", ci(col(fin, retf)));
-      put("finetuned_final_distance", ci(col(fin, dist)));
-      put("jumpstart", ci(jump));
-      put("asymptotic", ci(asym));
-      put("total_reward", ci(auc));
-      put("transfer_ratio_return", ci(ratio));
-      put("time_to_threshold", ci(ttt));
-      put("time_to_threshold_with_recording", ci(ttt_rec));
-      put("time_to_threshold_with_recording_and_reach", ci(ttt_all));
-      put("speedup_vs_scratch_all_counted", ci(speed));
+      put("zero_shot_success_kept_of_source", kept_ci);
+      put("finetuned_success", fin_succ);
+      put("finetuned_return", fin_ret);
+      put("finetuned_final_distance", fin_dist);
+      put("jumpstart", jump_ci);
+      put("asymptotic", asym_ci);
+      put("total_reward", auc_ci);
+      put("transfer_ratio_return", ratio_ci);
+      put("time_to_threshold", ttt_ci);
+      put("time_to_threshold_with_recording", ttt_rec_ci);
+      put("time_to_threshold_with_recording_and_reach", ttt_all_ci);
+      put("speedup_vs_scratch_all_counted", speed_ci);
       js.field("seeds_reaching_threshold", reached);
       js.end_object();
-      zt.rows.push_back({method_label(m), format_interval(ci(col(zs, succ))), format_interval(ci(kept)),
-                         format_interval(ci(col(zs, retf)), 1),
-                         format_interval(norm_ci), format_interval(ci(col(zs, dist))), format_interval(ci(col(fin, succ))),
-                         format_interval(ci(col(fin, retf)), 1)});
-      tt.rows.push_back({method_label(m), format_interval(ci(jump)), format_interval(ci(asym)), format_interval(ci(auc)),
-                         format_interval(ci(ratio)), detail::fmt_steps(ci(ttt)) + concat(" ", reached, "/", S, " seeds"),
-                         detail::fmt_steps(ci(ttt_rec)), detail::fmt_steps(ci(ttt_all)), format_interval(ci(speed), 2)});
+      zt.rows.push_back({method_label(m), format_interval(zs_succ), format_interval(kept_ci), format_interval(zs_ret, 1),
+                         format_interval(norm_ci), format_interval(zs_dist), format_interval(fin_succ),
+                         format_interval(fin_ret, 1)});
+      tt.rows.push_back({method_label(m), format_interval(jump_ci), format_interval(asym_ci), format_interval(auc_ci),
+                         format_interval(ratio_ci), detail::fmt_steps(ttt_ci) + concat(" ", reached, "/", S, " seeds"),
+                         detail::fmt_steps(ttt_rec_ci), detail::fmt_steps(ttt_all_ci), format_interval(speed_ci, 2)});
       const std::string colr = pal[std::size_t(ci_idx++) % pal.size()];
-      curves_full.push_back({method_label(m) + " (fine-tuned)", colr, band_of(cs, double(ft_steps))});
-      curves_zoom.push_back({method_label(m) + " (fine-tuned)", colr, band_of(cs, double(ft_steps))});
-      bars.push_back({method_name(m), colr, ci(col(zs, succ))});
+      const auto band = band_of(cs, double(ft_steps));
+      curves_full.push_back({method_label(m) + " (fine-tuned)", colr, band});
+      curves_zoom.push_back({method_label(m) + " (fine-tuned)", colr, band});
+      bars.push_back({method_name(m), colr, zs_succ});
     }
     js.end_object();
     bars.push_back({"scratch (final)", pal[0], scratch_s});
