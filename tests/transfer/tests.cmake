@@ -24,3 +24,9 @@ _xfer_compile_test(mismatch_task_does_not_compile task_mismatch.cpp
   "-DEXPECT=SizesAgreePolicyTaskDimVsEnvTaskDim<2, 8>@@the policy's task block size \\(Got\\) differs from the environment's task_dim")
 _xfer_compile_test(mismatch_learned_env_dof_does_not_compile learned_env_dof_mismatch.cpp
   "-DEXPECT=SizesAgreeMappingTargetDofVsEnvDof<4, 3>@@target-arm dof")
+# The UNN baseline (transfer/unn.hpp): a wrong composition of encoder, task module and decoder.
+_xfer_compile_test(unn_control_compiles unn_control_compiles.cpp -DEXPECT_SUCCESS=1)
+_xfer_compile_test(unn_decoder_out_mismatch_does_not_compile unn_decoder_out_mismatch.cpp
+  "-DEXPECT=SizesAgreeUnnDecoderOutDimVsDof<3, 2>@@the decoder's out_dim \\(Got\\) differs from Dof \\(Expected\\)")
+_xfer_compile_test(unn_latent_mismatch_does_not_compile unn_latent_mismatch.cpp
+  "-DEXPECT=SizesAgreeUnnTaskModuleInDimVsLatentPlusTaskDim<7, 6>@@the task module's in_dim \\(Got\\) differs from the encoder's out_dim \\+ TaskDim \\(Expected\\)")
