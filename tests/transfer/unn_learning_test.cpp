@@ -31,7 +31,7 @@ TEST_CASE("A source UNN trained by PPO learns 2-DoF Reach (fixed seed and budget
   CHECK(src.total_steps == source_budget - source_budget % (64 * 64));
   REQUIRE(src.curve.size() >= 2);
   CHECK(src.curve.back().eval.success_rate == stats.success_rate);
-  // Measured (Release, seed 1, 1M steps): 0.885 (0.97 at 2M); the untrained policy: 0.005.
+  // Measured (Release, seed 1, 1M steps, branch unn-split on bea279c): 0.945; the untrained policy: 0.005.
   CHECK(random_rate < 0.1);
   CHECK(stats.success_rate >= 0.6);
 }
@@ -63,7 +63,7 @@ TEST_CASE("UNN transfer 2 -> 3 DoF Reach: aligned zero-shot and PPO with the tas
   CHECK(tuned.policy.net.task_module_frozen());
   CHECK(tuned.policy.net.task_module_params() == src.policy.net.task_module_params());
   CHECK(rep.validation.total < rep.initial_validation.total);
-  // Measured (Release): unaligned 0.005, aligned zero-shot 0.745.
+  // Measured (Release, unn-split on bea279c): unaligned 0.005, aligned zero-shot 0.740, 0.820 after 196608 PPO steps.
   CHECK(zero_shot > before + 0.3);
   CHECK(zero_shot >= 0.5);
 }
