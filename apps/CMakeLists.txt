@@ -1,7 +1,7 @@
 # The armxfer command-line program. Single-arm commands (train, eval, render) are instantiated for
 # 2 to 7 joints (arm_N.cpp); the two-arm commands (study, record, fit-mapping, transfer-eval) for
-# the source:target pairs in ARMXFER_CLI_PAIRS, one generated translation unit each (a pair
-# instantiates the whole study, about a minute of compile time per pair).
+# the source:target pairs in ARMXFER_CLI_PAIRS, two generated translation units each (a pair
+# instantiates the whole study; its UNN stages compile separately).
 set(ARMXFER_CLI_PAIRS "2:3" CACHE STRING "source:target arm pairs of the two-arm CLI commands (2..7 each)")
 option(ARMXFER_CLI_ALL_PAIRS "Instantiate the two-arm commands for every pair of 2..7 joints (30 pairs)" OFF)
 set(_pairs ${ARMXFER_CLI_PAIRS})
@@ -25,7 +25,10 @@ foreach(p ${_pairs})
   set(PAIR_M ${CMAKE_MATCH_2})
   set(_f ${CMAKE_CURRENT_BINARY_DIR}/pair_${PAIR_N}_${PAIR_M}.cpp)
   configure_file(${CMAKE_CURRENT_SOURCE_DIR}/pair.cpp.in ${_f} @ONLY)
-  list(APPEND _pair_sources ${_f})
+  # The study's UNN stages, in their own translation unit (study_unn.hpp) so both compile in parallel.
+  set(_u ${CMAKE_CURRENT_BINARY_DIR}/unn_${PAIR_N}_${PAIR_M}.cpp)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/unn.cpp.in ${_u} @ONLY)
+  list(APPEND _pair_sources ${_f} ${_u})
   string(APPEND _pair_list "ARMXFER_PAIR(${PAIR_N}, ${PAIR_M})\n")
 endforeach()
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/pairs.inc.tmp "${_pair_list}")

@@ -5,6 +5,7 @@
 // every run.
 #include "cli.hpp"
 #include "stages.hpp"
+#include "study_unn.hpp"
 
 #include <armxfer/eval/eval.hpp>
 #include <armxfer/transfer/finetune.hpp>
@@ -69,8 +70,8 @@ struct StudyConfig {
     StudyConfig c;
     c.seeds = 2;
     c.reach_steps = 600'000;
-    c.src_push_steps = 3'000'000;
-    c.scratch_push_steps = 3'000'000;
+    c.src_push_steps = 2'000'000;
+    c.scratch_push_steps = 2'000'000;
     c.finetune_push_steps = 400'000;
     c.finetune_reach_steps = 200'000;
     c.eval_points = 4;
@@ -93,10 +94,17 @@ namespace armxfer::study {
 inline constexpr std::string_view library_version = "0.1.0";
 
 /// The methods compared on the target, in report order.
-enum class Method { scratch, random, naive, time, dtw, kinematic, analytic };
+enum class Method { scratch, random, naive, time, dtw, kinematic, analytic, unn };
 inline constexpr std::array<Method, 5> transfer_methods{Method::naive, Method::time, Method::dtw, Method::kinematic,
                                                         Method::analytic};
 inline constexpr std::array<Method, 3> learned_methods{Method::time, Method::dtw, Method::kinematic};
+/// Every method evaluated zero-shot and after target training: the mappings, then UNN.
+inline constexpr std::array<Method, 6> report_methods{Method::naive, Method::time, Method::dtw, Method::kinematic,
+                                                      Method::analytic, Method::unn};
+/// Whether a method uses the recorded aligned Reach pairs (their target steps are counted).
+inline bool uses_alignment_data(Method m) {
+  return m == Method::unn || std::find(learned_methods.begin(), learned_methods.end(), m) != learned_methods.end();
+}
 
 inline std::string method_name(Method m) {
   switch (m) {
@@ -107,6 +115,7 @@ inline std::string method_name(Method m) {
     case Method::dtw: return "dtw";
     case Method::kinematic: return "kinematic";
     case Method::analytic: return "analytic";
+    case Method::unn: return "unn";
   }
   return "?";
 }
@@ -120,6 +129,7 @@ inline std::string method_label(Method m) {
     case Method::dtw: return "DTW-aligned, pair + cycle";
     case Method::kinematic: return "time-aligned + kinematic + conditioned T_a";
     case Method::analytic: return "analytic oracle";
+    case Method::unn: return "UNN: aligned target modules + frozen source task module";
   }
   return "?";
 }
@@ -245,14 +255,28 @@ class Study {
     return c;
   }
   std::string ppo_text(std::int64_t steps, std::uint64_t seed, bool finetune = false) const {
-    const PPOConfig c = ppo_config(steps, seed, finetune);
+    return ppo_text(ppo_config(steps, seed, finetune));
+  }
+  std::string ppo_text(const PPOConfig& c) const {
     return concat(to_text(c, "ppo"), "\neval_points=", cfg_.eval_points, " eval_episodes=", cfg_.eval_episodes,
                   " eval_seed=", cfg_.eval_seed);
+  }
+  /// A UNN stage's PPO configuration: as the others', without the observation normaliser (study_unn.hpp).
+  PPOConfig unn_ppo_config(std::int64_t steps, std::uint64_t seed, bool finetune = false) const {
+    PPOConfig c = ppo_config(steps, seed, finetune);
+    c.normalize_obs = false;
+    return c;
+  }
+  UnnAlignConfig unn_align_config(std::uint64_t seed) const {
+    UnnAlignConfig c;
+    c.seed = derive_seed(seed, 600);
+    return c;
   }
   std::string seed_name(const char* what, int s) const { return concat(what, "-s", s); }
 
   struct SeedStages {
     Stage reach_src, reach_dst, record, push_src, push_scratch;
+    Stage unn_reach_src, unn_push_src, unn_align;  // the UNN baseline (study_unn.hpp)
     std::map<Method, Stage> maps;                       // learned methods
     std::map<std::pair<int, Method>, Stage> transfers;  // (task 0 reach / 1 push, method)
   };
@@ -307,6 +331,21 @@ class Study {
                     concat(ppo_text(steps, derive_seed(std::uint64_t(s), 500 + std::uint64_t(m)), true), "\nfreeze=",
                            cfg_.freeze_source, " freeze_mapping=", cfg_.finetune_freeze_mapping, "\npolicy=", pol.key, " mapping=", mk));
         }
+      const auto seed = std::uint64_t(s);
+      ss.unn_reach_src = stage(seed_name("unn-reach-src", s),
+                               concat("unn=StandardUnn\n", ppo_text(unn_ppo_config(cfg_.reach_steps, seed))));
+      ss.unn_push_src = stage(seed_name("unn-push-src", s),
+                              concat("unn=StandardUnn frozen=encoder,decoder\n",
+                                     ppo_text(unn_ppo_config(cfg_.src_push_steps, seed)), "\nbases=", ss.unn_reach_src.key));
+      ss.unn_align = stage(seed_name("unn-align", s), concat(to_text(unn_align_config(seed), "unn_align"), "\nsource=",
+                                                             ss.unn_reach_src.key, " record=", ss.record.key));
+      for (int task = 0; task < 2; ++task) {
+        const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
+        ss.transfers[{task, Method::unn}] = stage(
+            seed_name(concat("xfer-", task == 0 ? "reach" : "push", "-unn").c_str(), s),
+            concat(ppo_text(unn_ppo_config(steps, derive_seed(seed, 500 + std::uint64_t(Method::unn)), true)),
+                   "\nfrozen=task_module\naligned=", ss.unn_align.key, task == 1 ? " push=" + ss.unn_push_src.key : ""));
+      }
       seeds_.push_back(ss);
     }
     // Tasks, longest first within what is ready: scratch and source Push, then the Reach chain.
@@ -318,7 +357,7 @@ class Study {
       tasks.push_back({st.name, std::move(deps), done ? std::function<void()>([] {}) : std::move(fn), done ? 0 : steps});
       return tasks.size() - 1;
     };
-    std::vector<std::size_t> push_src_idx, scratch_idx;
+    std::vector<std::size_t> push_src_idx, scratch_idx, unn_reach_idx, unn_push_idx;
     for (int k = 0; k < cfg_.seeds; ++k) {
       const SeedStages& ss = seeds_[std::size_t(k)];
       const auto seed = cfg_.first_seed + std::uint64_t(k);
@@ -327,6 +366,18 @@ class Study {
       }));
       push_src_idx.push_back(add(ss.push_src, {}, cfg_.src_push_steps, [this, &ss, seed, &prog] {
         train_stage<Src<Task<Push>>>(ss.push_src, SrcArm::uniform(), cfg_.src_push_steps, seed, prog);
+      }));
+    }
+    for (int k = 0; k < cfg_.seeds; ++k) {
+      const SeedStages& ss = seeds_[std::size_t(k)];
+      const auto seed = cfg_.first_seed + std::uint64_t(k);
+      unn_reach_idx.push_back(add(ss.unn_reach_src, {}, cfg_.reach_steps, [this, &ss, seed, &prog] {
+        unn_stage(ss.unn_reach_src, unn_job(unn_ppo_config(cfg_.reach_steps, seed), ss, seed, prog),
+                  [](const UnnStageJob& j) { unn_source_reach_stage<N, M>(j); });
+      }));
+      unn_push_idx.push_back(add(ss.unn_push_src, {unn_reach_idx.back()}, cfg_.src_push_steps, [this, &ss, seed, &prog] {
+        unn_stage(ss.unn_push_src, unn_job(unn_ppo_config(cfg_.src_push_steps, seed), ss, seed, prog),
+                  [](const UnnStageJob& j) { unn_source_push_stage<N, M>(j); });
       }));
     }
     for (int k = 0; k < cfg_.seeds; ++k) {
@@ -342,6 +393,20 @@ class Study {
       std::map<Method, std::size_t> map_idx;
       for (Method m : learned_methods)
         map_idx[m] = add(ss.maps.at(m), {rec}, 0, [this, &ss, m, seed] { fit_stage(ss, m, seed); });
+      const auto ua = add(ss.unn_align, {unn_reach_idx[std::size_t(k)], rec}, 0, [this, &ss, seed, &prog] {
+        unn_stage(ss.unn_align, unn_job(unn_ppo_config(cfg_.finetune_reach_steps, seed), ss, seed, prog),
+                  [](const UnnStageJob& j) { unn_align_stage<N, M>(j); });
+      });
+      for (int task = 0; task < 2; ++task) {
+        const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
+        std::vector<std::size_t> deps{ua};
+        if (task == 1) deps.push_back(unn_push_idx[std::size_t(k)]);
+        add(ss.transfers.at({task, Method::unn}), deps, steps, [this, &ss, task, steps, seed, &prog] {
+          const PPOConfig c = unn_ppo_config(steps, derive_seed(seed, 500 + std::uint64_t(Method::unn)), true);
+          unn_stage(ss.transfers.at({task, Method::unn}), unn_job(c, ss, seed, prog),
+                    [task](const UnnStageJob& j) { unn_transfer_stage<N, M>(j, task); });
+        });
+      }
       for (int task = 0; task < 2; ++task)
         for (Method m : transfer_methods) {
           std::vector<std::size_t> deps{task == 0 ? rs : push_src_idx[std::size_t(k)]};
@@ -376,6 +441,28 @@ class Study {
       o.out_dir = dir;
       const auto curve = train_ppo(ppo, env, o, [&](const IterationLog&) { prog.steps += c.batch_size(); });
       save_eval(dir / "eval.json", curve.back().eval);
+    });
+  }
+
+  /// The inputs and settings of a UNN stage of seed `seed` (the stage folder is set by unn_stage).
+  UnnStageJob unn_job(const PPOConfig& c, const SeedStages& ss, std::uint64_t seed, Progress& prog) const {
+    UnnStageJob j;
+    j.ppo = c;
+    j.train = train_options(c.total_timesteps);
+    j.on_iteration = [&prog, b = c.batch_size()](const IterationLog&) { prog.steps += b; };
+    j.reach_source = ss.unn_reach_src.dir;
+    j.push_source = ss.unn_push_src.dir;
+    j.dataset = ss.record / "dataset.bin";
+    j.aligned = ss.unn_align.dir;
+    j.align = unn_align_config(seed);
+    j.seed = seed;
+    return j;
+  }
+  template <class F>
+  void unn_stage(const Stage& st, UnnStageJob job, F run) {
+    build_stage(st, describe(st), [&](const std::filesystem::path& dir) {
+      job.dir = dir;
+      run(job);
     });
   }
 

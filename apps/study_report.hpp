@@ -50,7 +50,9 @@ void Study<N, M>::report() {
                              " each; source Push PPO ", cfg_.src_push_steps, " (source steps); target Push from scratch ",
                              cfg_.scratch_push_steps, "; fine-tuning ", cfg_.finetune_push_steps, " (Push) and ",
                              cfg_.finetune_reach_steps, " (Reach) per method; ", cfg_.record_episodes,
-                             " aligned Reach episodes per seed for the mappings."));
+                             " aligned Reach episodes per seed for the mappings and the UNN alignment. The UNN "
+                             "baseline trains its own source Reach (", cfg_.reach_steps, ") and source Push (",
+                             cfg_.src_push_steps, ") policies and the same target budgets as fine-tuning."));
   if (args_.quick) doc.intro.push_back("This is a --quick run: budgets are far below convergence; the numbers check the pipeline, not the method.");
 
   // Mapping quality.
@@ -95,6 +97,34 @@ void Study<N, M>::report() {
                    "both directions are reported. Kinematic variant: w_kinematic = ", cfg_.kinematic_weight,
                    ", T_a conditioned on the target joints, ", cfg_.refine_iterations, " IK refinement iterations at inference.");
   maps_sec.tables.push_back(mt);
+  {
+    Table ut;
+    ut.title = "UNN (LS-UNN) alignment of the target encoder and decoder: losses on held-out aligned pairs, before -> after";
+    ut.header = {"term", "before", "after"};
+    js.key("unn_alignment").begin_object();
+    for (const char* term : {"latent", "action", "total"}) {
+      std::vector<double> before, after;
+      for (int k = 0; k < S; ++k) {
+        const JsonValue v = parse_json(read_text_file(seeds_[std::size_t(k)].unn_align / "align.json"));
+        const JsonValue* b = v.at("initial_validation").find(term);
+        const JsonValue* a = v.at("validation").find(term);
+        before.push_back(b && b->is_number() ? b->as_double() : NAN);
+        after.push_back(a && a->is_number() ? a->as_double() : NAN);
+      }
+      const Interval bi = ci(before), ai = ci(after);
+      js.key(term).begin_object().key("before");
+      detail::write_interval(js, bi);
+      js.key("after");
+      detail::write_interval(js, ai);
+      js.end_object();
+      ut.rows.push_back({term, format_interval(bi, 4), format_interval(ai, 4)});
+    }
+    js.end_object();
+    ut.note = "Latent: |enc_target(q_target) - enc_source(q_source)|^2 over time-aligned pairs; action: |mu_target - "
+              "a_target|^2, the target UNN's action mean against the recorded target Reach policy's action. Mean over "
+              "the held-out episodes' pairs.";
+    maps_sec.tables.push_back(ut);
+  }
 
   // Mapping end-effector error over the workspace (first seed), one heatmap per variant.
   for (Method m : learned_methods) {
@@ -135,7 +165,7 @@ void Study<N, M>::report() {
     const std::int64_t ft_steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
     // Scratch and random.
     std::vector<Curve> scratch_succ, scratch_ret;
-    std::vector<EvalStats> scratch_final, random_eval, source_eval;
+    std::vector<EvalStats> scratch_final, random_eval, source_eval, unn_source_eval;
     for (int k = 0; k < S; ++k) {
       const SeedStages& ss = seeds_[std::size_t(k)];
       const Stage& st = task == 0 ? ss.reach_dst : ss.push_scratch;
@@ -143,6 +173,7 @@ void Study<N, M>::report() {
       scratch_ret.push_back(load_curve(st / "curve.csv", "eval/mean_return"));
       scratch_final.push_back(read_eval(st / "eval.json"));
       source_eval.push_back(read_eval((task == 0 ? ss.reach_src : ss.push_src) / "eval.json"));
+      unn_source_eval.push_back(read_eval((task == 0 ? ss.unn_reach_src : ss.unn_push_src) / "eval.json"));
       RandomPolicy<Env<DstArm, Task<Reach>>> rr{Rng(derive_seed(cfg_.first_seed + std::uint64_t(k), 999))};
       RandomPolicy<Env<DstArm, Task<Push>>> rp{Rng(derive_seed(cfg_.first_seed + std::uint64_t(k), 999))};
       random_eval.push_back(task == 0 ? evaluate(rr, Env<DstArm, Task<Reach>>(), cfg_.eval_episodes, cfg_.eval_seed)
@@ -188,6 +219,12 @@ void Study<N, M>::report() {
     js.key("return");
     detail::write_interval(js, ci(col(source_eval, retf)));
     js.end_object();
+    js.key("unn_source_policy_on_source_arm").begin_object();
+    js.key("success");
+    detail::write_interval(js, ci(col(unn_source_eval, succ)));
+    js.key("return");
+    detail::write_interval(js, ci(col(unn_source_eval, retf)));
+    js.end_object();
     js.key("random").begin_object();
     js.key("success");
     detail::write_interval(js, ci(col(random_eval, succ)));
@@ -214,6 +251,9 @@ void Study<N, M>::report() {
                        format_interval(ci(col(random_eval, dist))), "", ""});
     zt.rows.push_back({concat("source policy on the ", N, "-DoF arm (reference)"), format_interval(ci(col(source_eval, succ))), "1",
                        format_interval(ci(col(source_eval, retf)), 1), "", format_interval(ci(col(source_eval, dist))), "", ""});
+    zt.rows.push_back({concat("source UNN on the ", N, "-DoF arm (reference for unn)"), format_interval(ci(col(unn_source_eval, succ))),
+                       "1", format_interval(ci(col(unn_source_eval, retf)), 1), "",
+                       format_interval(ci(col(unn_source_eval, dist))), "", ""});
     zt.rows.push_back({method_label(Method::scratch) + concat(" (", task == 0 ? cfg_.reach_steps : cfg_.scratch_push_steps, " steps)"),
                        "", "", "", "1 (by definition)", "", format_interval(scratch_s),
                        format_interval(ci(col(scratch_final, retf)), 1)});
@@ -236,22 +276,24 @@ void Study<N, M>::report() {
     int ci_idx = 1;
     double best_learned_norm = -1e300;
     Method best_learned = Method::time;
-    for (Method m : transfer_methods) {
+    for (Method m : report_methods) {
       const bool is_learned = std::find(learned_methods.begin(), learned_methods.end(), m) != learned_methods.end();
+      const bool aligned_data = uses_alignment_data(m);
+      const std::vector<EvalStats>& own_source = m == Method::unn ? unn_source_eval : source_eval;
       std::vector<EvalStats> zs, fin;
       std::vector<Curve> cs, cr;
       std::vector<double> jump, asym, auc, ratio, ttt, ttt_rec, ttt_all, speed, norm, kept;
       for (int k = 0; k < S; ++k) {
         const Stage& st = seeds_[std::size_t(k)].transfers.at({task, m});
         zs.push_back(read_eval(st / "zeroshot.json"));
-        kept.push_back(source_eval[std::size_t(k)].success_rate > 0
-                           ? zs.back().success_rate / source_eval[std::size_t(k)].success_rate
+        kept.push_back(own_source[std::size_t(k)].success_rate > 0
+                           ? zs.back().success_rate / own_source[std::size_t(k)].success_rate
                            : NAN);
         fin.push_back(read_eval(st / "eval.json"));
         cs.push_back(load_curve(st / "curve.csv", "eval/success_rate"));
         cr.push_back(load_curve(st / "curve.csv", "eval/mean_return"));
-        const double rec = is_learned ? record_steps[std::size_t(k)] : 0.0;
-        const double reach = is_learned ? double(cfg_.reach_steps) : 0.0;
+        const double rec = aligned_data ? record_steps[std::size_t(k)] : 0.0;
+        const double reach = aligned_data ? double(cfg_.reach_steps) : 0.0;
         MetricOptions o;
         o.threshold = threshold;
         o.alignment_steps = rec;
@@ -288,7 +330,7 @@ void Study<N, M>::report() {
       }
       js.key(method_name(m)).begin_object();
       js.field("label", method_label(m));
-      js.field("alignment_target_steps", is_learned ? record_steps_mean : 0.0);
+      js.field("alignment_target_steps", aligned_data ? record_steps_mean : 0.0);
       auto put = [&](const char* k2, const Interval& iv) {
         js.key(k2);
         detail::write_interval(js, iv);
@@ -423,6 +465,28 @@ void Study<N, M>::report() {
                          : concat(best, ": no seed on which both it and scratch reach the threshold"),
                      speed >= 5 ? "yes" : "no"});
   goals.tables.push_back(gt);
+  {
+    // UNN against full-policy transfer, per task: the same seeds, budgets and evaluations.
+    Table ut;
+    ut.title = "UNN against full-policy transfer through a mapping (mean over seeds; the tables below give the intervals)";
+    ut.header = {"task", "method", "zero-shot success", "after target training", "success AUC over the training budget",
+                 "seeds reaching the threshold"};
+    for (const char* tname : {"push", "reach"}) {
+      const JsonValue& t = sj.at("tasks").at(tname);
+      const std::string bl = t.at("best_learned_method").as_string();
+      for (const std::string& m : {std::string("unn"), bl, std::string("analytic")}) {
+        const JsonValue& r = t.at("methods").at(m);
+        auto mean = [&](const char* k) {
+          const JsonValue& v = r.at(k).at("mean");
+          return v.is_number() ? fmt(v.as_double()) : std::string("n/a");
+        };
+        ut.rows.push_back({tname, m == bl ? m + " (best learned mapping)" : m, mean("zero_shot_success"),
+                           mean("finetuned_success"), mean("total_reward"),
+                           concat(r.at("seeds_reaching_threshold").as_integer<int>(), "/", S)});
+      }
+    }
+    goals.tables.push_back(ut);
+  }
 
   ReportSection methods;
   methods.heading = "Methods and metrics";
@@ -436,6 +500,14 @@ void Study<N, M>::report() {
       "Kinematic: time-aligned pairs, plus the kinematic-consistency loss through the arms' Jacobians, T_a conditioned on "
       "the target joints, and IK refinement of T_s at inference.",
       "Analytic oracle: T_s = IK_src(FK_dst), T_a = damped J_dst^+ J_src; needs no data.",
+      "UNN (Mounsif et al. 2019, modular policies): encoder (joints -> latent), shared task module (latent + task "
+      "block -> latent), decoder (latent + joints -> joint increments). Source: trained jointly by PPO on source Reach; "
+      "source Push keeps the Reach encoder and decoder frozen and trains a fresh Push task module. Target: a fresh "
+      "encoder and decoder aligned to the source's (LS-UNN: latent and recorded-action losses on the time-aligned "
+      "Reach pairs), then combined with the source's task module, frozen, evaluated zero-shot and trained by PPO "
+      "with the fine-tuning settings. UNN policies see raw observations (no normaliser), so the shared module sees "
+      "the same scaling on both arms; its critic is PPO's default, fresh on the target. Its zero-shot 'of the "
+      "source's success' is against the source UNN.",
       concat("Fine-tuning: PPO on the target with the policy T_a(mu(T_s(s))) whose Gaussian head lives in the target "
              "action space; a fresh critic, trained alone for the first ", cfg_.finetune_critic_warmup,
              " iterations; learning rate ", cfg_.finetune_learning_rate, "; trained: ",

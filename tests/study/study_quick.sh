@@ -14,7 +14,9 @@ for f in config.json summary.json timing.json REPORT.md report.html curves_push.
          mapping_error_time.svg mapping_error_dtw.svg mapping_error_kinematic.svg; do
   [[ -s $dir/$f ]] || { echo "missing or empty: $dir/$f"; exit 1; }
 done
-ls "$dir"/stages | grep -q '^xfer-push-kinematic-s2-' || { echo "no stage for seed 2"; exit 1; }
+for st in xfer-push-kinematic-s2- unn-reach-src-s2- unn-push-src-s2- unn-align-s2- xfer-push-unn-s2- xfer-reach-unn-s2-; do
+  ls "$dir"/stages | grep -q "^$st" || { echo "no stage $st*"; exit 1; }
+done
 if ! command -v python3 > /dev/null; then echo "python3 not installed: skipping the number checks"; exit 77; fi
 python3 - "$dir" <<'PY'
 import json, sys, math
@@ -28,9 +30,10 @@ def iv(x, lo=-math.inf, hi=math.inf, what=""):
     assert lo <= x["mean"] <= hi, (what, x)
 for task in ("push", "reach"):
     t = s["tasks"][task]
-    assert set(t["methods"]) == {"naive", "time", "dtw", "kinematic", "analytic"}, t["methods"].keys()
+    assert set(t["methods"]) == {"naive", "time", "dtw", "kinematic", "analytic", "unn"}, t["methods"].keys()
     iv(t["scratch"]["success"], 0, 1, task + " scratch")
     iv(t["random"]["success"], 0, 0.1, task + " random")
+    iv(t["unn_source_policy_on_source_arm"]["success"], 0, 1, task + " source UNN")
     for m, r in t["methods"].items():
         for k in ("zero_shot_success", "finetuned_success", "asymptotic"):
             iv(r[k], 0, 1, task + " " + m + " " + k)
@@ -48,6 +51,10 @@ for m in ("time", "dtw", "kinematic"):
     assert 0 < e < 1.5, (m, e)
 assert maps["kinematic"]["ee_error_mean"]["mean"] < 0.1, maps["kinematic"]
 assert maps["kinematic"]["ee_error_mean"]["mean"] < 0.5 * maps["time"]["ee_error_mean"]["mean"], maps
+# The UNN alignment pulls the target encoder's latents onto the source's on held-out pairs.
+ua = s["unn_alignment"]
+assert ua["latent"]["after"]["mean"] < 0.5 * ua["latent"]["before"]["mean"], ua
+assert ua["total"]["after"]["mean"] < ua["total"]["before"]["mean"], ua
 html = open(d + "/report.html").read()
 assert html.count("<figure class=\"armxfer-figure\"") >= 10 and "src=\"http" not in html
 print("quick study outputs OK")
