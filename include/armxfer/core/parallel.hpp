@@ -6,6 +6,7 @@
 /// chunk writes only its own outputs, and callers reduce chunk results in chunk order. So one
 /// thread and many threads give bit-identical numbers.
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <thread>
 #include <vector>
@@ -52,6 +53,7 @@ class ThreadPool {
     generation_.notify_all();
     drain();
     // Wait for the workers to finish their last chunk.
+    spin_while([&] { return pending_.load() != 0; });
     int p;
     while ((p = pending_.load()) != 0) pending_.wait(p);
     task_ = nullptr;
@@ -59,6 +61,20 @@ class ThreadPool {
   }
 
  private:
+  /// Busy-waits while `busy()` holds, for at most `spin_window`: fork-joins come in quick
+  /// succession (PPO's minibatches), and a futex sleep and wake-up costs about as much as a chunk.
+  template <class Busy>
+  static void spin_while(Busy busy) {
+    const auto end = std::chrono::steady_clock::now() + spin_window;
+    for (int i = 0; busy(); ++i) {
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+      if ((i & 63) == 63 && std::chrono::steady_clock::now() > end) return;
+    }
+  }
+  static constexpr std::chrono::microseconds spin_window{200};
+
   void drain() {
     for (int c; (c = next_.fetch_add(1)) < chunks_;) {
       try {
@@ -72,6 +88,7 @@ class ThreadPool {
   void worker_loop() {
     unsigned seen = 0;  // the generation at construction: a run that starts before this thread does is not missed
     for (;;) {
+      spin_while([&] { return generation_.load() == seen; });
       generation_.wait(seen);
       seen = generation_.load();
       if (stop_.load()) return;
