@@ -12,12 +12,14 @@
 ///   effector is nearest.
 /// `align(dataset, Alignment)` dispatches on the enum.
 #include <armxfer/core/error.hpp>
+#include <armxfer/core/random.hpp>
 #include <armxfer/core/types.hpp>
 #include <armxfer/transfer/aligned.hpp>
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -186,5 +188,41 @@ IndexPairs align(const AlignedDataset<N, M, Scalar>& d, Alignment how) {
   }
   throw std::invalid_argument(concat("align: how = ", static_cast<int>(how), ": not an Alignment value"));
 }
+
+/// @brief Splits aligned `pairs` of `d` into training and validation pairs (`Mapping::fit`,
+/// `align_unn`): with two or more episodes, `ceil(fraction * episodes)` seeded random episodes
+/// (at least one, never all) are held out, each pair going with its target sample's episode; with
+/// one episode, a seeded random `fraction` of the pairs. `fraction <= 0` keeps every pair for
+/// training. Same `seed`, same split.
+template <int N, int M, class Scalar>
+void split_train_validation(const AlignedDataset<N, M, Scalar>& d, const IndexPairs& pairs, double fraction,
+                            std::uint64_t seed, IndexPairs& train, IndexPairs& valid) {
+  Rng rng(derive_seed(seed, 1));
+  train.clear();
+  valid.clear();
+  if (fraction <= 0) {
+    train = pairs;
+    return;
+  }
+  if (d.episodes() >= 2) {
+    const Index E = d.episodes();
+    std::vector<Index> eps(static_cast<std::size_t>(E));
+    for (Index e = 0; e < E; ++e) eps[std::size_t(e)] = e;
+    for (Index i = E - 1; i > 0; --i) std::swap(eps[std::size_t(i)], eps[rng.below(std::uint64_t(i + 1))]);
+    const Index nv = std::clamp<Index>(Index(std::ceil(fraction * double(E))), 1, E - 1);
+    std::vector<std::uint8_t> held(static_cast<std::size_t>(E), 0);
+    for (Index k = 0; k < nv; ++k) held[std::size_t(eps[std::size_t(k)])] = 1;
+    for (const IndexPair& p : pairs) (held[std::size_t(d.episode[p.dst])] ? valid : train).push_back(p);
+    if (train.empty()) std::swap(train, valid);
+  } else {
+    std::vector<std::size_t> idx(pairs.size());
+    for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+    for (std::size_t i = idx.size() - 1; i > 0; --i) std::swap(idx[i], idx[rng.below(i + 1)]);
+    const std::size_t nv =
+        std::min(idx.size() - 1, std::size_t(std::ceil(fraction * double(idx.size()))));
+    for (std::size_t k = 0; k < idx.size(); ++k) (k < nv ? valid : train).push_back(pairs[idx[k]]);
+  }
+}
+
 
 }  // namespace armxfer

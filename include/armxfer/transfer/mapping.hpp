@@ -396,7 +396,7 @@ class Mapping {
 
     // Split.
     IndexPairs train, valid;
-    split(d, pairs, train, valid);
+    split_train_validation(d, pairs, config_.validation_fraction, config_.seed, train, valid);
     Batch all;
     gather(d, train, all);
 
@@ -639,31 +639,6 @@ class Mapping {
       require(std::abs(d.dst_links[i] - dst_.length(i)) <= Scalar(1e-5) * dst_.reach(),
               concat("Mapping::fit: dataset target link ", i), d.dst_links[i],
               concat("differs from the mapping's target arm link ", dst_.length(i)));
-  }
-
-  void split(const Dataset& d, const IndexPairs& pairs, IndexPairs& train, IndexPairs& valid) const {
-    Rng rng(derive_seed(config_.seed, 1));
-    if (config_.validation_fraction <= 0) {
-      train = pairs;
-      return;
-    }
-    if (d.episodes() >= 2) {
-      const Index E = d.episodes();
-      std::vector<Index> eps(static_cast<std::size_t>(E));
-      for (Index e = 0; e < E; ++e) eps[std::size_t(e)] = e;
-      for (Index i = E - 1; i > 0; --i) std::swap(eps[std::size_t(i)], eps[rng.below(std::uint64_t(i + 1))]);
-      const Index nv = std::clamp<Index>(Index(std::ceil(config_.validation_fraction * double(E))), 1, E - 1);
-      std::vector<std::uint8_t> held(static_cast<std::size_t>(E), 0);
-      for (Index k = 0; k < nv; ++k) held[std::size_t(eps[std::size_t(k)])] = 1;
-      for (const IndexPair& p : pairs) (held[std::size_t(d.episode[p.dst])] ? valid : train).push_back(p);
-      if (train.empty()) std::swap(train, valid);
-    } else {
-      std::vector<std::size_t> idx(pairs.size());
-      for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-      for (std::size_t i = idx.size() - 1; i > 0; --i) std::swap(idx[i], idx[rng.below(i + 1)]);
-      const std::size_t nv = std::min(idx.size() - 1, std::size_t(std::ceil(config_.validation_fraction * double(idx.size()))));
-      for (std::size_t k = 0; k < idx.size(); ++k) (k < nv ? valid : train).push_back(pairs[idx[k]]);
-    }
   }
 
   // The loss of this file's description; gradients into the networks' grads() when `grad`.

@@ -866,38 +866,6 @@ UnnAlignLosses unn_alignment_losses(TargetNet& net, const UnnAlignData<TargetNet
   return out;
 }
 
-/// Splits `pairs` like `Mapping::fit`: with two or more episodes a seeded random fraction of the
-/// episodes (of the target samples, at least one) is held out, else a random fraction of pairs.
-template <int N, int M, class Scalar>
-void split_unn_pairs(const AlignedDataset<N, M, Scalar>& d, const IndexPairs& pairs, double fraction,
-                     std::uint64_t seed, IndexPairs& train, IndexPairs& valid) {
-  Rng rng(derive_seed(seed, 1));
-  train.clear();
-  valid.clear();
-  if (fraction <= 0) {
-    train = pairs;
-    return;
-  }
-  if (d.episodes() >= 2) {
-    const Index E = d.episodes();
-    std::vector<Index> eps(static_cast<std::size_t>(E));
-    for (Index e = 0; e < E; ++e) eps[std::size_t(e)] = e;
-    for (Index i = E - 1; i > 0; --i) std::swap(eps[std::size_t(i)], eps[rng.below(std::uint64_t(i + 1))]);
-    const Index nv = std::clamp<Index>(Index(std::ceil(fraction * double(E))), 1, E - 1);
-    std::vector<std::uint8_t> held(static_cast<std::size_t>(E), 0);
-    for (Index k = 0; k < nv; ++k) held[std::size_t(eps[std::size_t(k)])] = 1;
-    for (const IndexPair& p : pairs) (held[std::size_t(d.episode[p.dst])] ? valid : train).push_back(p);
-    if (train.empty()) std::swap(train, valid);
-  } else {
-    std::vector<std::size_t> idx(pairs.size());
-    for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-    for (std::size_t i = idx.size() - 1; i > 0; --i) std::swap(idx[i], idx[rng.below(i + 1)]);
-    const std::size_t nv =
-        std::min(idx.size() - 1, std::size_t(std::ceil(fraction * double(idx.size()))));
-    for (std::size_t k = 0; k < idx.size(); ++k) (k < nv ? valid : train).push_back(pairs[idx[k]]);
-  }
-}
-
 /// Throws `std::invalid_argument` unless every pair indexes into `d` and there is one.
 template <int N, int M, class Scalar>
 void check_unn_pairs(const AlignedDataset<N, M, Scalar>& d, const IndexPairs& pairs, const char* who) {
@@ -973,7 +941,7 @@ UnnAlignReport align_unn(GaussianPolicy<TargetNet>& target, const GaussianPolicy
   detail::check_unn_pairs(d, pairs, "align_unn");
   const auto t0 = std::chrono::steady_clock::now();
   IndexPairs train_pairs, valid_pairs;
-  detail::split_unn_pairs(d, pairs, cfg.validation_fraction, cfg.seed, train_pairs, valid_pairs);
+  split_train_validation(d, pairs, cfg.validation_fraction, cfg.seed, train_pairs, valid_pairs);
   detail::UnnAlignData<TargetNet, N, M, Scalar> train, valid;
   train.gather(target, source, d, train_pairs);
   if (!valid_pairs.empty()) valid.gather(target, source, d, valid_pairs);
