@@ -28,7 +28,7 @@ namespace armxfer::study {
 /// What one UNN stage needs from the study (its folder, settings, inputs).
 struct UnnStageJob {
   std::filesystem::path dir;                            ///< The stage's output folder.
-  PPOConfig ppo;                                        ///< PPO settings of the stage's training (normalize_obs is ignored: off).
+  PPOConfig ppo;                                        ///< PPO settings of the stage's training (the study's: normalize_obs off).
   TrainOptions train;                                   ///< Evaluation settings (out_dir set by the stage where it keeps a checkpoint).
   std::function<void(const IterationLog&)> on_iteration;  ///< Progress.
   std::filesystem::path reach_source;                   ///< Source Reach UNN stage folder (stages 2-4).

@@ -20,12 +20,6 @@ using Trainer = PPO<Policy<Dof, TaskT>>;
 template <int Dof, class TaskT>
 using E = Env<PlanarArm<Dof>, TaskT>;
 
-/// PPO settings of every UNN stage: the job's, without the observation normaliser.
-inline PPOConfig raw_obs(PPOConfig c) {
-  c.normalize_obs = false;
-  return c;
-}
-
 /// The trained policy of a UNN PPO stage (`dir/checkpoint.bin`).
 template <int Dof, class TaskT>
 Policy<Dof, TaskT> load(const std::filesystem::path& file) {
@@ -33,25 +27,26 @@ Policy<Dof, TaskT> load(const std::filesystem::path& file) {
   return load_checkpoint<Policy<Dof, TaskT>, typename T::critic_type, E<Dof, TaskT>>(file).ppo.policy();
 }
 
-/// PPO from `initial` on the `Dof`-joint arm (frozen modules stay frozen); with `keep`, the
-/// checkpoint, curve and progress go to the stage folder.
-template <int Dof, class TaskT>
-std::vector<CurvePoint> train(const UnnStageJob& job, Policy<Dof, TaskT> initial, bool keep) {
-  const PPOConfig c = raw_obs(job.ppo);
-  Trainer<Dof, TaskT> ppo(c, std::move(initial));
-  VecEnv<E<Dof, TaskT>> env(c.num_envs);
-  TrainOptions o = job.train;
-  o.out_dir = keep ? job.dir : std::filesystem::path{};
-  auto curve = train_ppo(ppo, env, o, job.on_iteration);
-  save_eval(job.dir / "eval.json", curve.back().eval);
-  return curve;
+/// A training run's final evaluation into the stage's eval.json; its curve too when `with_curve`.
+template <class R>
+void save_run(const UnnStageJob& job, const R& r, bool with_curve) {
+  save_eval(job.dir / "eval.json", r.curve.back().eval);
+  if (with_curve) save_curve(job.dir / "curve.csv", r.curve);
 }
 
-/// The transfer stage's files: the zero-shot evaluation of `p` on the target task, then PPO.
+/// Options of a source stage: its checkpoint, curve and progress go to the stage folder.
+inline TrainOptions keep_in(const UnnStageJob& job) {
+  TrainOptions o = job.train;
+  o.out_dir = job.dir;
+  return o;
+}
+
+/// The transfer stage's files: the zero-shot evaluation of `p` on the target task, then PPO with
+/// the task module frozen.
 template <int Dof, class TaskT>
 void zero_shot_and_train(const UnnStageJob& job, Policy<Dof, TaskT> p) {
   save_eval(job.dir / "zeroshot.json", evaluate(p, E<Dof, TaskT>(), job.train.eval_episodes, job.train.eval_seed));
-  save_curve(job.dir / "curve.csv", train<Dof, TaskT>(job, std::move(p), false));
+  save_run(job, train_unn_target(E<Dof, TaskT>(), std::move(p), job.ppo, job.train, true, job.on_iteration), true);
 }
 
 }  // namespace unn_detail
@@ -59,19 +54,18 @@ void zero_shot_and_train(const UnnStageJob& job, Policy<Dof, TaskT> p) {
 template <int N, int M>
 void unn_source_reach_stage(const UnnStageJob& job) {
   using namespace unn_detail;
-  (void)train<N, Task<Reach>>(job, Trainer<N, Task<Reach>>::fresh_policy(raw_obs(job.ppo)), true);
+  save_run(job, train_unn_source<Net<N, Task<Reach>>>(E<N, Task<Reach>>(), job.ppo, keep_in(job), job.on_iteration), false);
 }
 
 template <int N, int M>
 void unn_source_push_stage(const UnnStageJob& job) {
   using namespace unn_detail;
   const auto reach = load<N, Task<Reach>>(job.reach_source / "checkpoint.bin");
-  Policy<N, Task<Push>> p = Trainer<N, Task<Push>>::fresh_policy(raw_obs(job.ppo));
+  Policy<N, Task<Push>> p = Trainer<N, Task<Push>>::fresh_policy(job.ppo);
   p.net = compose_unn(reach.net, p.net);  // the Reach UNN's robot modules, the fresh Push task module
   p.net.freeze_encoder(true);
   p.net.freeze_decoder(true);
-  p.net.freeze_task_module(false);
-  (void)train<N, Task<Push>>(job, std::move(p), true);
+  save_run(job, train_unn_target(E<N, Task<Push>>(), std::move(p), job.ppo, keep_in(job), false, job.on_iteration), false);
 }
 
 template <int N, int M>
@@ -83,9 +77,8 @@ void unn_align_stage(const UnnStageJob& job) {
   target.log_std.setConstant(source.log_std.mean());
   const UnnAlignReport rep = align_unn(target, source, d, align_by_time(d), job.align);
   // Kept as a PPO checkpoint (the one policy file format): its critic and optimiser are unused.
-  const PPOConfig c = raw_obs(job.ppo);
-  const Trainer<M, Task<Reach>> holder(c, target);
-  save_checkpoint(job.dir / "policy.bin", holder, VecEnv<E<M, Task<Reach>>>(c.num_envs));
+  const Trainer<M, Task<Reach>> holder(job.ppo, target);
+  save_checkpoint(job.dir / "policy.bin", holder, VecEnv<E<M, Task<Reach>>>(job.ppo.num_envs));
   auto losses = [](JsonWriter& w, const char* key, const UnnAlignLosses& l) {
     w.key(key).begin_object().field("pairs", double(l.pairs)).field("latent", l.latent).field("action", l.action)
         .field("total", l.total).end_object();
@@ -104,11 +97,10 @@ template <int N, int M>
 void unn_transfer_stage(const UnnStageJob& job, int task) {
   using namespace unn_detail;
   auto aligned = load<M, Task<Reach>>(job.aligned / "policy.bin");
-  aligned.net.freeze_task_module(true);  // freeze flags are not in checkpoints
   if (task == 0) return zero_shot_and_train<M, Task<Reach>>(job, std::move(aligned));
   const auto push = load<N, Task<Push>>(job.push_source / "checkpoint.bin");
   Policy<M, Task<Push>> p;
-  p.net = compose_unn(aligned.net, push.net);  // the source's Push task module, frozen
+  p.net = compose_unn(aligned.net, push.net);  // the source's Push task module (train_unn_target freezes it)
   p.log_std.setConstant(push.log_std.mean());
   p.normalize_input = false;
   zero_shot_and_train<M, Task<Push>>(job, std::move(p));
