@@ -102,10 +102,11 @@ void Study<N, M>::report() {
     ut.title = "UNN (LS-UNN) alignment of the target encoder and decoder: losses on held-out aligned pairs, before -> after";
     ut.header = {"term", "before", "after"};
     js.key("unn_alignment").begin_object();
+    std::vector<JsonValue> aligns;
+    for (int k = 0; k < S; ++k) aligns.push_back(parse_json(read_text_file(seeds_[std::size_t(k)].unn_align / "align.json")));
     for (const char* term : {"latent", "action", "total"}) {
       std::vector<double> before, after;
-      for (int k = 0; k < S; ++k) {
-        const JsonValue v = parse_json(read_text_file(seeds_[std::size_t(k)].unn_align / "align.json"));
+      for (const JsonValue& v : aligns) {
         const JsonValue* b = v.at("initial_validation").find(term);
         const JsonValue* a = v.at("validation").find(term);
         before.push_back(b && b->is_number() ? b->as_double() : NAN);
@@ -213,26 +214,21 @@ void Study<N, M>::report() {
     detail::write_interval(js, plateau);
     js.field("steps", double(task == 0 ? cfg_.reach_steps : cfg_.scratch_push_steps));
     js.end_object();
-    js.key("source_policy_on_source_arm").begin_object();
-    js.key("success");
-    detail::write_interval(js, ci(col(source_eval, succ)));
-    js.key("return");
-    detail::write_interval(js, ci(col(source_eval, retf)));
-    js.end_object();
-    js.key("unn_source_policy_on_source_arm").begin_object();
-    js.key("success");
-    detail::write_interval(js, ci(col(unn_source_eval, succ)));
-    js.key("return");
-    detail::write_interval(js, ci(col(unn_source_eval, retf)));
-    js.end_object();
-    js.key("random").begin_object();
-    js.key("success");
-    detail::write_interval(js, ci(col(random_eval, succ)));
-    js.key("return");
-    detail::write_interval(js, ci(col(random_eval, retf)));
-    js.key("final_distance");
-    detail::write_interval(js, ci(col(random_eval, dist)));
-    js.end_object();
+    auto put_stats = [&](const char* key, const std::vector<EvalStats>& v, bool with_distance) {
+      js.key(key).begin_object();
+      js.key("success");
+      detail::write_interval(js, ci(col(v, succ)));
+      js.key("return");
+      detail::write_interval(js, ci(col(v, retf)));
+      if (with_distance) {
+        js.key("final_distance");
+        detail::write_interval(js, ci(col(v, dist)));
+      }
+      js.end_object();
+    };
+    put_stats("source_policy_on_source_arm", source_eval, false);
+    put_stats("unn_source_policy_on_source_arm", unn_source_eval, false);
+    put_stats("random", random_eval, true);
 
     ReportSection sec;
     sec.heading = task == 0 ? "Target Reach" : "Target Push (the report's transfer task)";
@@ -249,11 +245,12 @@ void Study<N, M>::report() {
     zt.rows.push_back({method_label(Method::random), format_interval(ci(col(random_eval, succ))), "",
                        format_interval(ci(col(random_eval, retf)), 1), "0 (by definition)",
                        format_interval(ci(col(random_eval, dist))), "", ""});
-    zt.rows.push_back({concat("source policy on the ", N, "-DoF arm (reference)"), format_interval(ci(col(source_eval, succ))), "1",
-                       format_interval(ci(col(source_eval, retf)), 1), "", format_interval(ci(col(source_eval, dist))), "", ""});
-    zt.rows.push_back({concat("source UNN on the ", N, "-DoF arm (reference for unn)"), format_interval(ci(col(unn_source_eval, succ))),
-                       "1", format_interval(ci(col(unn_source_eval, retf)), 1), "",
-                       format_interval(ci(col(unn_source_eval, dist))), "", ""});
+    auto reference_row = [&](const std::string& label, const std::vector<EvalStats>& v) {
+      zt.rows.push_back({label, format_interval(ci(col(v, succ))), "1", format_interval(ci(col(v, retf)), 1), "",
+                         format_interval(ci(col(v, dist))), "", ""});
+    };
+    reference_row(concat("source policy on the ", N, "-DoF arm (reference)"), source_eval);
+    reference_row(concat("source UNN on the ", N, "-DoF arm (reference for unn)"), unn_source_eval);
     zt.rows.push_back({method_label(Method::scratch) + concat(" (", task == 0 ? cfg_.reach_steps : cfg_.scratch_push_steps, " steps)"),
                        "", "", "", "1 (by definition)", "", format_interval(scratch_s),
                        format_interval(ci(col(scratch_final, retf)), 1)});
