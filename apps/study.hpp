@@ -20,6 +20,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace armxfer::study {
@@ -53,7 +54,7 @@ struct StudyConfig {
                            {"study.scratch_push_steps", scratch_push_steps},
                            {"study.finetune_push_steps", finetune_push_steps},
                            {"study.finetune_reach_steps", finetune_reach_steps}})
-      require(v >= 4096, name, v, "must be >= 4096 (one PPO iteration)");
+      require(v > 0, name, v, "must be > 0");
     require(eval_points >= 1, "study.eval_points", eval_points, "must be >= 1");
     require(eval_episodes >= 1, "study.eval_episodes", eval_episodes, "must be >= 1");
     require(record_episodes >= 2, "study.record_episodes", record_episodes, "must be >= 2 (train/validation split)");
@@ -210,6 +211,16 @@ class Study {
     ppo_.threads = 1;  // one thread per stage; stages run in parallel
     cfg_.validate();
     ppo_.validate();
+    // Every budget holds at least one PPO iteration of its stage's configuration.
+    for (auto [name, v, finetune] : {std::tuple{"study.reach_steps", cfg_.reach_steps, false},
+                                     {"study.src_push_steps", cfg_.src_push_steps, false},
+                                     {"study.scratch_push_steps", cfg_.scratch_push_steps, false},
+                                     {"study.finetune_push_steps", cfg_.finetune_push_steps, true},
+                                     {"study.finetune_reach_steps", cfg_.finetune_reach_steps, true}}) {
+      const PPOConfig c = ppo_config(v, 1, finetune);
+      c.validate();
+      require(v >= c.batch_size(), name, v, concat("must be >= one PPO iteration (", c.batch_size(), " steps)"));
+    }
     mapping_.epochs = cfg_.mapping_epochs;
     mapping_.validate();
     dir_ = a.out / a.name;

@@ -1,5 +1,6 @@
 # Tests of `armxfer study` (LABELS study): the --quick study's outputs and numbers, its report in
-# headless Chromium, the stage cache, and a kill -9 in the middle of a run. Included by
+# headless Chromium, the stage cache, a kill -9 in the middle of a run, and the refusal of a bad
+# configuration. Included by
 # tests/CMakeLists.txt after tests/eval/tests.cmake (alphabetical), which defines
 # armxfer_add_html_check.
 if(TARGET armxfer_cli)
@@ -12,4 +13,7 @@ if(TARGET armxfer_cli)
   add_test(NAME study/kill_resume_identical
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/kill_resume.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/study-kill)
   set_tests_properties(study/kill_resume_identical PROPERTIES LABELS study TIMEOUT 900 RUN_SERIAL TRUE)
+  add_test(NAME study/bad_config_refused
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/bad_config.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/study-bad-config)
+  set_tests_properties(study/bad_config_refused PROPERTIES LABELS study TIMEOUT 600)
 endif()
