@@ -19,7 +19,7 @@ for spec in "$@"; do
   for s in $seeds; do jobs+=("$name $s ${sets:--}"); done  # "-": no overrides (xargs -L joins lines ending in a blank)
 done
 run_one() {  # name seed overrides(comma-separated)
-  local dir="$out/$1-$task$arm-s$2" args=()
+  local dir="$out/$1-$task$arm-$steps-s$2" args=()  # the budget in the name: a rerun with another reuses nothing
   [[ -f $dir/eval.json ]] && return 0
   IFS=, read -ra kv <<< "$3"
   for o in "${kv[@]}"; do [[ $o != - ]] && args+=(--set "$o"); done
@@ -29,13 +29,13 @@ run_one() {  # name seed overrides(comma-separated)
 export -f run_one
 export bin out arm task steps
 printf '%s\n' "${jobs[@]}" | xargs -P "${JOBS:-2}" -L 1 bash -c 'run_one "$0" "$1" "$2"'
-python3 - "$out" "$arm" "$task" "$seeds" "$@" <<'PY'
+python3 - "$out" "$arm" "$task" "$steps" "$seeds" "$@" <<'PY'
 import json, sys
-out, arm, task, seeds, specs = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4].split(), sys.argv[5:]
+out, arm, task, steps, seeds, specs = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5].split(), sys.argv[6:]
 print(f"| config | overrides | success per seed ({' / '.join(seeds)}) | mean | min |")
 print("| --- | --- | --- | --- | --- |")
 for spec in specs:
     name, _, sets = spec.partition("=")
-    r = [json.load(open(f"{out}/{name}-{task}{arm}-s{s}/eval.json"))["success_rate"] for s in seeds]
+    r = [json.load(open(f"{out}/{name}-{task}{arm}-{steps}-s{s}/eval.json"))["success_rate"] for s in seeds]
     print(f"| {name} | {sets or 'defaults'} | {' / '.join(f'{x:.3f}' for x in r)} | {sum(r)/len(r):.3f} | {min(r):.3f} |")
 PY
