@@ -218,7 +218,6 @@ class Study {
                                      {"study.finetune_push_steps", cfg_.finetune_push_steps, true},
                                      {"study.finetune_reach_steps", cfg_.finetune_reach_steps, true}}) {
       const PPOConfig c = ppo_config(v, 1, finetune);
-      c.validate();
       require(v >= c.batch_size(), name, v, concat("must be >= one PPO iteration (", c.batch_size(), " steps)"));
     }
     mapping_.epochs = cfg_.mapping_epochs;

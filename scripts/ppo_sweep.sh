@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # PPO hyperparameter sweep over seeds: trains every (config, seed) pair with `armxfer train`, two
 # runs at a time (one thread each; results do not depend on it), and prints per-seed success and
-# the mean per config. Reproduces the README's rollout-length table.
+# the mean and minimum per config. Reproduces the README's seed-variance tables.
 # Usage: scripts/ppo_sweep.sh ARM TASK STEPS "SEEDS" [NAME=OVERRIDES ...]
 #   e.g. scripts/ppo_sweep.sh 2 reach 3000000 "1 2 3 4 5" base= ns256=ppo.n_steps=256 \
 #          ns128-ep10=ppo.n_steps=128,ppo.epochs=10
