@@ -14,6 +14,7 @@ out=${OUT:-results/sweep}
 mkdir -p "$out"
 jobs=()
 for spec in "$@"; do
+  [[ $spec == *=* ]] || { echo "ppo_sweep.sh: '$spec' is not NAME=OVERRIDES (use '$spec=' for the defaults)" >&2; exit 2; }
   name=${spec%%=*}
   sets=${spec#*=}
   for s in $seeds; do jobs+=("$name $s ${sets:--}"); done  # "-": no overrides (xargs -L joins lines ending in a blank)
