@@ -20,7 +20,6 @@
 #include <map>
 #include <memory>
 #include <string>
-#include <tuple>
 #include <vector>
 
 namespace armxfer::study {
@@ -47,14 +46,25 @@ struct StudyConfig {
   int finetune_critic_warmup = 10;              ///< Fine-tuning's first iterations train only the fresh critic (ppo.critic_warmup_iterations).
   bool finetune_freeze_mapping = true;          ///< Fine-tuning keeps a learned mapping's networks fixed.
 
+  /// A step budget: its key, its value, and whether its stages fine-tune (their PPO iteration is
+  /// the fine-tuning configuration's).
+  struct Budget {
+    const char* key;
+    std::int64_t steps;
+    bool finetune;
+  };
+  [[nodiscard]] std::array<Budget, 5> budgets() const {
+    return {{{"study.reach_steps", reach_steps, false},
+             {"study.src_push_steps", src_push_steps, false},
+             {"study.scratch_push_steps", scratch_push_steps, false},
+             {"study.finetune_push_steps", finetune_push_steps, true},
+             {"study.finetune_reach_steps", finetune_reach_steps, true}}};
+  }
+
   void validate() const {
     require(seeds >= 1 && seeds <= 64, "study.seeds", seeds, "must be in [1, 64]");
     require(workers >= 1 && workers <= 64, "study.workers", workers, "must be in [1, 64]");
-    for (auto [name, v] : {std::pair{"study.reach_steps", reach_steps}, {"study.src_push_steps", src_push_steps},
-                           {"study.scratch_push_steps", scratch_push_steps},
-                           {"study.finetune_push_steps", finetune_push_steps},
-                           {"study.finetune_reach_steps", finetune_reach_steps}})
-      require(v > 0, name, v, "must be > 0");
+    for (const Budget& b : budgets()) require(b.steps > 0, b.key, b.steps, "must be > 0");
     require(eval_points >= 1, "study.eval_points", eval_points, "must be >= 1");
     require(eval_episodes >= 1, "study.eval_episodes", eval_episodes, "must be >= 1");
     require(record_episodes >= 2, "study.record_episodes", record_episodes, "must be >= 2 (train/validation split)");
@@ -211,14 +221,10 @@ class Study {
     ppo_.threads = 1;  // one thread per stage; stages run in parallel
     cfg_.validate();
     ppo_.validate();
-    // Every budget holds at least one PPO iteration of its stage's configuration.
-    for (auto [name, v, finetune] : {std::tuple{"study.reach_steps", cfg_.reach_steps, false},
-                                     {"study.src_push_steps", cfg_.src_push_steps, false},
-                                     {"study.scratch_push_steps", cfg_.scratch_push_steps, false},
-                                     {"study.finetune_push_steps", cfg_.finetune_push_steps, true},
-                                     {"study.finetune_reach_steps", cfg_.finetune_reach_steps, true}}) {
-      const PPOConfig c = ppo_config(v, 1, finetune);
-      require(v >= c.batch_size(), name, v, concat("must be >= one PPO iteration (", c.batch_size(), " steps)"));
+    // Every budget holds at least one PPO iteration of its stages' configuration.
+    for (const auto& b : cfg_.budgets()) {
+      const std::int64_t batch = ppo_config(b.steps, cfg_.first_seed, b.finetune).batch_size();
+      require(b.steps >= batch, b.key, b.steps, concat("must be >= one PPO iteration (", batch, " steps)"));
     }
     mapping_.epochs = cfg_.mapping_epochs;
     mapping_.validate();
