@@ -43,7 +43,7 @@ struct StudyConfig {
   int refine_iterations = 2;                    ///< Inference-time IK refinement of the kinematic variant.
   bool freeze_source = false;                   ///< Fine-tuning keeps the source policy network fixed.
   double finetune_learning_rate = 1e-4;         ///< Adam step size of fine-tuning (ppo.learning_rate trains from scratch).
-  int finetune_critic_warmup = 10;              ///< Fine-tuning's first iterations train only the fresh critic (ppo.critic_warmup_iterations).
+  int finetune_critic_warmup = 3;               ///< Fine-tuning's first iterations train only the fresh critic (ppo.critic_warmup_iterations; 3 x 16384 steps at the default PPO batch).
   bool finetune_freeze_mapping = true;          ///< Fine-tuning keeps a learned mapping's networks fixed.
 
   /// A step budget: its key, its value, and whether its stages fine-tune (their PPO iteration is
@@ -89,7 +89,18 @@ struct StudyConfig {
     c.eval_episodes = 50;
     c.record_episodes = 60;
     c.mapping_epochs = 15;
+    c.finetune_critic_warmup = 10;  // 10 x 4096 steps at quick_ppo()'s batch
     return c;
+  }
+
+  /// The `--quick` PPO settings: the defaults with 64-step rollouts and 4 epochs, a quarter of the
+  /// default batch and half its update per step, so the smoke run stays within 2 minutes. (The
+  /// defaults, 256 steps and 8 epochs, are the reliable ones: README, "PPO".)
+  static PPOConfig quick_ppo() {
+    PPOConfig p;
+    p.n_steps = 64;
+    p.epochs = 4;
+    return p;
   }
 };
 
@@ -209,7 +220,9 @@ class Study {
   using Naive = NaiveMapping<SrcArm, DstArm>;
   using Dataset = AlignedDataset<N, M>;
 
-  Study(const StudyArgs& a) : args_(a), cfg_(a.quick ? StudyConfig::quick() : StudyConfig{}) {
+  Study(const StudyArgs& a)
+      : args_(a), cfg_(a.quick ? StudyConfig::quick() : StudyConfig{}),
+        ppo_(a.quick ? StudyConfig::quick_ppo() : PPOConfig{}) {
     for (const auto& o : a.overrides) {
       const auto [key, value] = split_override(o);
       if (key.rfind("study.", 0) != 0 && key.rfind("ppo.", 0) != 0 && key.rfind("mapping.", 0) != 0)

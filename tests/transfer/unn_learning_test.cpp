@@ -3,11 +3,19 @@
 
 namespace {
 using namespace unn_test;
+// The defaults but for 64-step rollouts and 4 epochs: the configuration the bounds below were
+// measured at (the defaults' 256 steps x 8 epochs cost twice as much per step).
+PPOConfig measured_config() {
+  PPOConfig cfg;
+  cfg.n_steps = 64;
+  cfg.epochs = 4;
+  return cfg;
+}
 // The source UNN of the learning tests, trained once (fixed seed and budget).
 constexpr std::int64_t source_budget = 1'000'000;
 const UnnTrainResult<GaussianPolicy<Unn2>>& trained_source() {
   static const UnnTrainResult<GaussianPolicy<Unn2>> r = [] {
-    PPOConfig cfg;  // defaults, but for the budget
+    PPOConfig cfg = measured_config();
     cfg.total_timesteps = source_budget;
     cfg.seed = 1;
     TrainOptions opt;
@@ -47,7 +55,7 @@ TEST_CASE("UNN transfer 2 -> 3 DoF Reach: aligned zero-shot and PPO with the tas
   const UnnAlignReport rep = align_unn(dst, src.policy, d, align_by_time(d), UnnAlignConfig{});
   const double zero_shot = evaluate(dst, Reach3{}, 200, 12345).success_rate;
   // A short PPO run on the target with the task module frozen.
-  PPOConfig pc;
+  PPOConfig pc = measured_config();
   pc.total_timesteps = 200'000;
   pc.seed = 2;
   TrainOptions opt;
