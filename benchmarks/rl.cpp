@@ -24,8 +24,11 @@ static void BM_PpoTrainingThroughput(benchmark::State& state) {
 BENCHMARK(BM_PpoTrainingThroughput)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Wall seconds from scratch until the deterministic policy reaches 95% success over 200 seeded
-// episodes (evaluated every 50 iterations; evaluation time excluded). One seed per benchmark arg.
+// episodes, evaluated at the first iteration at or past each multiple of 204800 env steps (every
+// 12-13 iterations of the default 16384-step batch, every 50 of a 4096-step one); evaluation time
+// excluded. One seed per benchmark arg.
 static void BM_TimeTo95(benchmark::State& state) {
+  constexpr std::int64_t eval_every = 204'800;
   for (auto _ : state) {
     PPOConfig cfg;
     cfg.seed = std::uint64_t(state.range(0));
@@ -34,9 +37,11 @@ static void BM_TimeTo95(benchmark::State& state) {
     VecEnv<E> env(cfg.num_envs);
     double train_s = 0, steps = 0;
     bool reached = false;
+    std::int64_t next_eval = eval_every;
     auto t0 = std::chrono::steady_clock::now();
     ppo.learn(env, [&](const IterationLog& l) {
-      if (l.iteration % 50 != 0) return true;
+      if (l.total_timesteps < next_eval) return true;
+      next_eval += eval_every;
       train_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       reached = evaluate(ppo.policy(), E{}, 200, 12345).success_rate >= 0.95;
       steps = double(l.total_timesteps);
