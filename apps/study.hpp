@@ -94,8 +94,8 @@ struct StudyConfig {
   }
 
   /// The `--quick` PPO settings: the defaults with 64-step rollouts and 4 epochs, a quarter of the
-  /// default batch and half its update per step, so the smoke run stays within 2 minutes. (The
-  /// defaults, 256 steps and 8 epochs, are the reliable ones: README, "PPO".)
+  /// default batch and two thirds of its update per step, so the smoke run stays within 2 minutes. (The
+  /// defaults, 256 steps and 6 epochs, are the reliable ones: README, "PPO".)
   static PPOConfig quick_ppo() {
     PPOConfig p;
     p.n_steps = 64;

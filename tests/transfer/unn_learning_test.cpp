@@ -4,7 +4,7 @@
 namespace {
 using namespace unn_test;
 // The defaults but for 64-step rollouts and 4 epochs: the configuration the bounds below were
-// measured at (the defaults' 256 steps x 8 epochs cost twice as much per step).
+// measured at (the defaults' 256 steps x 6 epochs cost about 1.4 times as much per step).
 PPOConfig measured_config() {
   PPOConfig cfg;
   cfg.n_steps = 64;

@@ -39,7 +39,7 @@ struct PPOConfig {
   std::int64_t total_timesteps = 2'000'000;  ///< Environment steps of the whole run.
   int num_envs = 64;              ///< Environments stepped together (VecEnv batch).
   int n_steps = 256;              ///< Steps per environment per rollout (batch 64 x 256 = 16384).
-  int epochs = 8;                 ///< Passes over each rollout.
+  int epochs = 6;                 ///< Passes over each rollout (6: as reliable as 8 on Reach and Push at 3/4 of the update's cost; README, "PPO").
   int minibatch_size = 512;       ///< Transitions per gradient step; must divide num_envs * n_steps.
   double learning_rate = 1e-3;    ///< Adam step size at the start.
   bool anneal_lr = true;          ///< Linear decay of the learning rate to 0 over the run.
