@@ -21,7 +21,9 @@ for spec in "$@"; do
 done
 run_one() {  # name seed overrides(comma-separated)
   local dir="$out/$1-$task$arm-$steps-s$2" args=()  # the budget in the name: a rerun with another reuses nothing
-  [[ -f $dir/eval.json ]] && return 0
+  # Reuse a finished run unless the binary is newer: a rebuild may have changed the defaults that
+  # the run's name does not spell out (`base=`), and the name is all this check sees.
+  [[ -f $dir/eval.json && ! $bin -nt $dir/eval.json ]] && return 0
   IFS=, read -ra kv <<< "$3"
   for o in "${kv[@]}"; do [[ $o != - ]] && args+=(--set "$o"); done
   "$bin" train --arm "$arm" --task "$task" --steps "$steps" --seed "$2" --eval-every $((steps / 10)) \
