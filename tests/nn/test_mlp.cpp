@@ -164,6 +164,30 @@ TEST_CASE("backward accumulates into grads() and checks the batch", "[nn][mlp]")
   CHECK_THROWS_AS(net.forward(Eigen::MatrixXd::Ones(4, 3)), std::invalid_argument);
 }
 
+TEST_CASE("backward_input is backward's input gradient bit for bit and leaves grads() alone", "[nn][mlp]") {
+  using Net = Mlp<5, 64, 64, 3>;
+  Rng rng(52);
+  Net net(rng);
+  // Batches below, at and across the chunk size of the batched passes.
+  for (const Index B : {Index(1), Index(37), Index(256), Index(1000)}) {
+    CAPTURE(B);
+    const Eigen::MatrixXf x = normal_matrix(5, B, rng).cast<float>();
+    const Eigen::MatrixXf d = normal_matrix(3, B, rng).cast<float>();
+    Net a = net, b = net;
+    a.forward(x);
+    a.zero_grad();
+    const Eigen::MatrixXf full = a.backward(d);
+    b.forward(x);
+    b.grads().setConstant(7.0f);  // must stay untouched
+    const Eigen::MatrixXf only = b.backward_input(d);
+    CHECK((only.array() == full.array()).all());
+    CHECK((b.input_grad().array() == full.array()).all());
+    CHECK((b.grads().array() == 7.0f).all());
+    CHECK_THROWS_AS(b.backward_input(Eigen::MatrixXf::Ones(3, B + 1)), std::invalid_argument);
+    CHECK_THROWS_AS(b.backward_input(Eigen::MatrixXf::Ones(2, B)), std::invalid_argument);
+  }
+}
+
 TEST_CASE("init_orthogonal gives gain-scaled orthogonal weights and zero biases", "[nn][mlp][init]") {
   BasicMlp<double, Tanh, 3, 8, 8, 2> net;
   Rng rng(61);
