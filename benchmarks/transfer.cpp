@@ -7,17 +7,24 @@
 //   (random initialisation) on its own 2-joint observation, and through Mapping<2, 3> or
 //   AnalyticMapping<2, 3> on a 3-joint observation (overhead ratio = the two times' quotient);
 // - Mapping<2, 3>::fit time per epoch on a synthetic dataset of 100k pairs (batch 256, all
-//   pair, cycle and kinematic terms on), reported as the manual time of one epoch.
+//   pair, cycle and kinematic terms on), reported as the manual time of one epoch;
+// - PPO fine-tuning throughput through the chain T_a(mu(T_s(s))) (make_finetune_policy, the
+//   study's configuration: mapping frozen, learning rate 1e-4) of a random 2-DoF Push policy on
+//   3-DoF Push, env steps/s including updates, one thread, for the naive, analytic and learned
+//   mappings (learned: unconditioned without refinement, as the time/dtw variants; kinematic:
+//   state-conditioned T_a with 2 refinement iterations), against PPO from scratch on 3-DoF Push.
 // items_per_second is samples (or actions, or pairs) per second.
 //
 //   bench_transfer --benchmark_min_time=0.2
 #include <armxfer/core/random.hpp>
 #include <armxfer/nn/mlp.hpp>
 #include <armxfer/rl/gaussian_policy.hpp>
+#include <armxfer/rl/ppo.hpp>
 #include <armxfer/transfer/transfer.hpp>
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
+#include <type_traits>
 
 namespace {
 
@@ -149,6 +156,49 @@ void BM_MappingEpoch(benchmark::State& state) {
   state.SetItemsProcessed(P * static_cast<std::int64_t>(state.iterations()));
 }
 
+using SrcPush = armxfer::Env<Arm2, armxfer::Task<armxfer::Push>>;
+using DstPush = armxfer::Env<Arm3, armxfer::Task<armxfer::Push>>;
+using PushCritic = armxfer::BasicMlp<float, armxfer::Tanh, DstPush::obs_dim, 64, 64, 1>;
+struct Kinematic {};  // Learned with the kinematic variant's configuration
+
+template <class Map>
+auto finetune_mapping() {
+  if constexpr (std::is_same_v<Map, Kinematic>) {
+    armxfer::MappingConfig c;
+    c.conditioned_action = true;
+    c.refine_iterations = 2;
+    return Learned(Arm2::uniform(), Arm3::uniform(), c);
+  } else {
+    return Map{};
+  }
+}
+
+template <class Map>
+void BM_FinetuneThroughput(benchmark::State& state) {
+  armxfer::Rng rng(3);
+  armxfer::GaussianPolicy<armxfer::Mlp<SrcPush::obs_dim, 64, 64, SrcPush::act_dim>> source;
+  source.net = decltype(source.net)(rng);
+  armxfer::PPOConfig cfg;
+  cfg.threads = 1;
+  cfg.learning_rate = 1e-4;
+  cfg.total_timesteps = std::int64_t(1) << 40;  // never reached; iterations are driven here
+  auto policy = armxfer::make_finetune_policy(source, finetune_mapping<Map>(), false, true);
+  armxfer::PPO<decltype(policy), PushCritic> ppo(cfg, policy);
+  armxfer::VecEnv<DstPush> env(cfg.num_envs);
+  for (auto _ : state) benchmark::DoNotOptimize(ppo.iterate(env).approx_kl);
+  state.SetItemsProcessed(state.iterations() * cfg.batch_size());
+}
+
+void BM_ScratchPushThroughput(benchmark::State& state) {
+  armxfer::PPOConfig cfg;
+  cfg.threads = 1;
+  cfg.total_timesteps = std::int64_t(1) << 40;
+  armxfer::PPO<armxfer::GaussianPolicy<armxfer::Mlp<DstPush::obs_dim, 64, 64, DstPush::act_dim>>, PushCritic> ppo(cfg);
+  armxfer::VecEnv<DstPush> env(cfg.num_envs);
+  for (auto _ : state) benchmark::DoNotOptimize(ppo.iterate(env).approx_kl);
+  state.SetItemsProcessed(state.iterations() * cfg.batch_size());
+}
+
 }  // namespace
 
 BENCHMARK_TEMPLATE(BM_InferenceLoop, Analytic)->Arg(1)->Arg(64)->Arg(1024);
@@ -157,6 +207,11 @@ BENCHMARK(BM_LearnedInferenceBatched)->Arg(1)->Arg(64)->Arg(1024);
 BENCHMARK(BM_PolicyAct);
 BENCHMARK_TEMPLATE(BM_TransferredAct, Learned);
 BENCHMARK_TEMPLATE(BM_TransferredAct, Analytic);
+BENCHMARK_TEMPLATE(BM_FinetuneThroughput, armxfer::NaiveMapping<Arm2, Arm3>)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_TEMPLATE(BM_FinetuneThroughput, Analytic)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_TEMPLATE(BM_FinetuneThroughput, Learned)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_TEMPLATE(BM_FinetuneThroughput, Kinematic)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ScratchPushThroughput)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MappingEpoch)->Arg(2)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -83,6 +83,38 @@ TEST_CASE("TransferChainNet gradient through a learned mapping matches finite di
   }
 }
 
+TEST_CASE("A frozen block's gradient is skipped, the others' are unchanged bit for bit", "[transfer][finetune]") {
+  using MapD = Mapping<Arm2d, Arm3d, 8>;
+  MappingConfig cfg;
+  cfg.seed = 6;
+  cfg.conditioned_action = true;
+  using Chain = TransferChainNet<NetD, MapD>;
+  const Chain chain(source_policy(2), MapD(Arm2d::uniform(), Arm3d::uniform(), cfg));
+  Rng rng(9);
+  const Eigen::MatrixXd X = random_obs(rng, 5, 300, 0.7);
+  const Eigen::MatrixXd W = random_obs(rng, 3, 300, 1.0);
+  auto grads_with = [&](bool freeze_policy, bool freeze_mapping) {
+    Chain c = chain;
+    c.freeze_policy(freeze_policy);
+    c.freeze_mapping(freeze_mapping);
+    c.zero_grad();
+    c.forward(X);
+    c.backward(W);
+    return Eigen::VectorXd(c.grads());
+  };
+  const Index np = NetD::num_params;
+  const Eigen::VectorXd all = grads_with(false, false);
+  REQUIRE(all.head(np).norm() > 0);
+  REQUIRE(all.tail(all.size() - np).norm() > 0);
+  const Eigen::VectorXd policy_only = grads_with(false, true);
+  CHECK((policy_only.head(np).array() == all.head(np).array()).all());
+  CHECK(policy_only.tail(all.size() - np).isZero(0));
+  const Eigen::VectorXd mapping_only = grads_with(true, false);
+  CHECK(mapping_only.head(np).isZero(0));
+  CHECK((mapping_only.tail(all.size() - np).array() == all.tail(all.size() - np).array()).all());
+  CHECK(grads_with(true, true).isZero(0));
+}
+
 TEST_CASE("TransferChainNet gradient through fixed mappings (naive: exact, analytic: differenced T_a)",
           "[transfer][finetune][gradient]") {
   Rng rng(4);

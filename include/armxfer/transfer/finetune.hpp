@@ -79,6 +79,18 @@ Vector<Scalar, K> clip_box_backward(const Vector<Scalar, K>& z, const Vector<Sca
   return out;
 }
 
+/// The input gradient of `net` for the output gradient `g` after its forward on the same batch.
+/// `train`: its parameter gradient is zeroed and recomputed too; otherwise it is skipped where the
+/// network can (`backward_input`, the same input gradient at about half the cost).
+template <class Net, class G>
+decltype(auto) input_gradient(Net& net, const G& g, bool train) {
+  if constexpr (requires { net.backward_input(g); }) {
+    if (!train) return net.backward_input(g);
+  }
+  net.zero_grad();
+  return net.backward(g);
+}
+
 /// The trainable networks a chain holds for mapping `Map`: none (`char` placeholders) for a fixed mapping.
 template <class Map, bool Learned = LearnedArmMapping<Map>>
 struct ChainMappingNets {
@@ -170,11 +182,13 @@ class TransferChainNet {
   /// Zeroes the gradient.
   void zero_grad() { grads_.setZero(); }
 
-  /// Keeps the source policy's network fixed (its gradient is zeroed in `backward`).
+  /// Keeps the source policy's network fixed (`backward` leaves its block of `grads()` alone and
+  /// computes only the input gradient it needs, if any).
   void freeze_policy(bool frozen) noexcept { freeze_policy_ = frozen; }
   /// Whether the source policy's network is frozen.
   [[nodiscard]] bool policy_frozen() const noexcept { return freeze_policy_; }
-  /// Keeps a learned mapping's `T_s` and `T_a` networks fixed (their gradient is not accumulated).
+  /// Keeps a learned mapping's `T_s` and `T_a` networks fixed (`backward` computes no gradient
+  /// for them: `T_a`'s input gradient only, nothing through `T_s`).
   /// With `refine_iterations > 0` the refined `T_s` barely depends on its network, so its gradient
   /// (taken as if the refinement were the identity) only moves the network away from where the
   /// refinement converges.
@@ -261,22 +275,20 @@ class TransferChainNet {
     const Index B = out_.cols();
     require(d_out.rows() == out_dim && d_out.cols() == B, "TransferChainNet::backward: d_out.cols()", d_out.cols(),
             concat("must be the last forward's batch ", B, " with ", out_dim, " rows"));
+    if (freeze_policy_ && (!learned || freeze_mapping_)) return;  // nothing on the chain trains
     d_pre_.resize(dst_dof, B);
     for (Index b = 0; b < B; ++b)
       d_pre_.col(b) = detail::clip_box_backward<Scalar, dst_dof>(Vector<Scalar, dst_dof>(pre_.col(b)),
                                                                    Vector<Scalar, dst_dof>(d_out.col(b)));
     d_mu_.resize(src_dof, B);
     if constexpr (learned) {
-      ta_.zero_grad();
-      const auto& d_in = ta_.backward(d_pre_);
-      d_mu_ = d_in.topRows(src_dof);
+      d_mu_ = detail::input_gradient(ta_, d_pre_, !freeze_mapping_).topRows(src_dof);
     } else {
       for (Index b = 0; b < B; ++b) d_mu_.col(b) = fixed_action_vjp(b, Vector<Scalar, dst_dof>(d_pre_.col(b)));
     }
     // Through the clamp of the mean to [-1, 1].
     d_mu_ = (mu_.array().abs() <= Scalar(1)).select(d_mu_, Scalar(0));
-    net_.zero_grad();
-    const auto& d_src_in = net_.backward(d_mu_);
+    const auto& d_src_in = detail::input_gradient(net_, d_mu_, !freeze_policy_);
     Index off = 0;
     if (!freeze_policy_) grads_.segment(off, PolicyNet::num_params) += net_.grads();
     off += PolicyNet::num_params;
