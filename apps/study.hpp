@@ -31,7 +31,7 @@ struct StudyConfig {
   int workers = 2;                              ///< Stages run in parallel (one thread each).
   std::int64_t reach_steps = 3'000'000;         ///< PPO on source Reach and on target Reach (the Reach scratch baseline).
   std::int64_t src_push_steps = 16'000'000;     ///< PPO on source Push.
-  std::int64_t scratch_push_steps = 24'000'000; ///< PPO from scratch on target Push (the baseline).
+  std::int64_t scratch_push_steps = 32'000'000; ///< PPO from scratch on target Push (the baseline; at 24M two of five seeds were still climbing, at 32M all five are at their plateau).
   std::int64_t finetune_push_steps = 2'000'000; ///< Fine-tuning on target Push, per method.
   std::int64_t finetune_reach_steps = 300'000;  ///< Fine-tuning on target Reach, per method.
   int eval_points = 8;                          ///< Evaluations per learning curve (plus the one at step 0).
