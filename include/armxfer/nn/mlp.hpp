@@ -278,6 +278,27 @@ class BasicMlp {
   ///         backward pass.
   template <class Derived>
   const InputBatch& backward(const Eigen::MatrixBase<Derived>& d_out) {
+    return backward_pass<true>(d_out);
+  }
+
+  /// @brief The input gradient alone, after `forward` on the same batch: `backward` without the
+  /// parameter gradients (`grads()` is left as it is), for a frozen network inside a chain. The
+  /// result equals `backward`'s bit for bit, at about half the cost.
+  /// @param d_out the gradient of the loss with respect to the output, `Out x B`.
+  /// @return the gradient of the loss with respect to the input, `In x B`, valid until the next
+  ///         backward pass.
+  template <class Derived>
+  const InputBatch& backward_input(const Eigen::MatrixBase<Derived>& d_out) {
+    return backward_pass<false>(d_out);
+  }
+
+  /// @brief The input gradient of the last backward pass, `In x B`.
+  [[nodiscard]] const InputBatch& input_grad() const noexcept { return std::get<0>(gradients_); }
+
+ private:
+  // `backward` (WithParams: accumulates the parameter gradients) and `backward_input`.
+  template <bool WithParams, class Derived>
+  const InputBatch& backward_pass(const Eigen::MatrixBase<Derived>& d_out) {
     static_assert(Derived::RowsAtCompileTime == Eigen::Dynamic || Derived::RowsAtCompileTime == out_dim,
                   "BasicMlp::backward: the output gradient must have out_dim rows");
     if (d_out.rows() != out_dim || d_out.cols() != batch_) {
@@ -295,46 +316,13 @@ class BasicMlp {
       detail::for_each_chunk(batch_, [&](Index j0, Index nb) {  // one chunk stays in cache
         auto d = delta.middleCols(j0, nb);
         if constexpr (I + 1 < std::size_t(num_layers)) Activation::backward(y.middleCols(j0, nb), d);
-        std::get<I>(layers_).backward(x.middleCols(j0, nb), d, dx.middleCols(j0, nb));
+        if constexpr (WithParams) std::get<I>(layers_).backward(x.middleCols(j0, nb), d, dx.middleCols(j0, nb));
+        else std::get<I>(layers_).input_grad(d, dx.middleCols(j0, nb));
       });
     });
     return std::get<0>(gradients_);
   }
 
-  /// @brief The input gradient alone, after `forward` on the same batch: `backward` without the
-  /// parameter gradients (`grads()` is left as it is), for a frozen network inside a chain. The
-  /// result equals `backward`'s bit for bit, at about half the cost.
-  /// @param d_out the gradient of the loss with respect to the output, `Out x B`.
-  /// @return the gradient of the loss with respect to the input, `In x B`, valid until the next
-  ///         backward pass.
-  template <class Derived>
-  const InputBatch& backward_input(const Eigen::MatrixBase<Derived>& d_out) {
-    static_assert(Derived::RowsAtCompileTime == Eigen::Dynamic || Derived::RowsAtCompileTime == out_dim,
-                  "BasicMlp::backward_input: the output gradient must have out_dim rows");
-    if (d_out.rows() != out_dim || d_out.cols() != batch_) {
-      throw std::invalid_argument(concat("d_out is ", d_out.rows(), " x ", d_out.cols(),
-                                         ": must be out_dim x B = ", out_dim, " x ", batch_,
-                                         " (the last forward's batch)"));
-    }
-    std::get<num_layers>(gradients_) = d_out;
-    detail::static_for<num_layers>([&](auto r) {
-      constexpr std::size_t I = std::size_t(num_layers) - 1 - decltype(r)::value;
-      auto& delta = std::get<I + 1>(gradients_);
-      const auto& y = std::get<I + 1>(activations_);
-      auto& dx = std::get<I>(gradients_);
-      detail::for_each_chunk(batch_, [&](Index j0, Index nb) {
-        auto d = delta.middleCols(j0, nb);
-        if constexpr (I + 1 < std::size_t(num_layers)) Activation::backward(y.middleCols(j0, nb), d);
-        std::get<I>(layers_).input_grad(d, dx.middleCols(j0, nb));
-      });
-    });
-    return std::get<0>(gradients_);
-  }
-
-  /// @brief The input gradient of the last backward pass, `In x B`.
-  [[nodiscard]] const InputBatch& input_grad() const noexcept { return std::get<0>(gradients_); }
-
- private:
   template <std::size_t I, int N>
   [[nodiscard]] Output forward_one(const Vector<Scalar, N>& h) const {
     if constexpr (I == std::size_t(num_layers)) {
