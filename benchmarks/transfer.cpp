@@ -173,30 +173,38 @@ auto finetune_mapping() {
   }
 }
 
-template <class Map>
-void BM_FinetuneThroughput(benchmark::State& state) {
-  armxfer::Rng rng(3);
-  armxfer::GaussianPolicy<armxfer::Mlp<SrcPush::obs_dim, 64, 64, SrcPush::act_dim>> source;
-  source.net = decltype(source.net)(rng);
+// The PPO configuration of the throughput benchmarks: defaults, one thread, a budget never reached.
+armxfer::PPOConfig one_thread_ppo() {
   armxfer::PPOConfig cfg;
   cfg.threads = 1;
-  cfg.learning_rate = 1e-4;
-  cfg.total_timesteps = std::int64_t(1) << 40;  // never reached; iterations are driven here
-  auto policy = armxfer::make_finetune_policy(source, finetune_mapping<Map>(), false, true);
-  armxfer::PPO<decltype(policy), PushCritic> ppo(cfg, policy);
+  cfg.total_timesteps = std::int64_t(1) << 40;  // iterations are driven here
+  return cfg;
+}
+
+// PPO iterations (rollout + update) on 3-DoF Push; items = env steps.
+template <class Ppo>
+void iterate_push(benchmark::State& state, Ppo& ppo, const armxfer::PPOConfig& cfg) {
   armxfer::VecEnv<DstPush> env(cfg.num_envs);
   for (auto _ : state) benchmark::DoNotOptimize(ppo.iterate(env).approx_kl);
   state.SetItemsProcessed(state.iterations() * cfg.batch_size());
 }
 
+template <class Map>
+void BM_FinetuneThroughput(benchmark::State& state) {
+  armxfer::Rng rng(3);
+  armxfer::GaussianPolicy<armxfer::Mlp<SrcPush::obs_dim, 64, 64, SrcPush::act_dim>> source;
+  source.net = decltype(source.net)(rng);
+  armxfer::PPOConfig cfg = one_thread_ppo();
+  cfg.learning_rate = 1e-4;
+  auto policy = armxfer::make_finetune_policy(source, finetune_mapping<Map>(), false, true);
+  armxfer::PPO<decltype(policy), PushCritic> ppo(cfg, policy);
+  iterate_push(state, ppo, cfg);
+}
+
 void BM_ScratchPushThroughput(benchmark::State& state) {
-  armxfer::PPOConfig cfg;
-  cfg.threads = 1;
-  cfg.total_timesteps = std::int64_t(1) << 40;
+  const armxfer::PPOConfig cfg = one_thread_ppo();
   armxfer::PPO<armxfer::GaussianPolicy<armxfer::Mlp<DstPush::obs_dim, 64, 64, DstPush::act_dim>>, PushCritic> ppo(cfg);
-  armxfer::VecEnv<DstPush> env(cfg.num_envs);
-  for (auto _ : state) benchmark::DoNotOptimize(ppo.iterate(env).approx_kl);
-  state.SetItemsProcessed(state.iterations() * cfg.batch_size());
+  iterate_push(state, ppo, cfg);
 }
 
 }  // namespace
