@@ -1,0 +1,9 @@
+# Tests of the example programs that read the CLI's files (LABELS examples). Included by
+# tests/CMakeLists.txt.
+if(TARGET armxfer_cli AND TARGET example_mapping_shift)
+  add_dependencies(armxfer_tests example_mapping_shift)
+  add_test(NAME examples/mapping_shift_matches_transfer_eval
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/mapping_shift.sh $<TARGET_FILE:armxfer_cli>
+                   $<TARGET_FILE:example_mapping_shift> ${PROJECT_BINARY_DIR}/mapping-shift-test)
+  set_tests_properties(examples/mapping_shift_matches_transfer_eval PROPERTIES LABELS examples TIMEOUT 300)
+endif()
