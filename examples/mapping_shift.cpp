@@ -41,11 +41,11 @@ struct Types {
   using Critic = BasicMlp<float, Tanh, SrcEnv::obs_dim, 64, 64, 1>;
 };
 
+/// The library's quantile (type 7, as the bootstrap intervals use) of unsorted `v`.
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(p * double(v.size() - 1));
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
-  return v[k];
+  std::sort(v.begin(), v.end());
+  return detail::sorted_quantile(v, p);
 }
 
 template <class TaskT>
