@@ -17,11 +17,13 @@
 #include <armxfer/armxfer.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <numeric>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -69,10 +71,12 @@ void measure(const char* name, const Map& map, const std::filesystem::path& chec
       const auto so = transferred.source_observation(obs);
       const Vector<float, 2> qs = so.template head<2>();
       const Vector<float, 2> a = policy.act(so);
+      // Mapping::map_action already scales into the box, so this is what Transferred::act and
+      // evaluate() step.
       const Vector<float, 3> ad = map.map_action(a, qd);
       ee.push_back((src.end_effector(qs * pi) * inv_rs - dst.end_effector(qd * pi) * inv_rd).norm());
       disp.push_back((dst.jacobian(qd * pi) * ad * inv_rd - src.jacobian(qs * pi) * a * inv_rs).norm());
-      const auto r = env.step(transferred.act(obs));  // what evaluate() steps (clipped into the box)
+      const auto r = env.step(ad);
       obs = r.observation;
       total_return += r.reward;
       if (r.terminated || r.truncated) {
@@ -81,13 +85,27 @@ void measure(const char* name, const Map& map, const std::filesystem::path& chec
       }
     }
   }
-  double ee_mean = 0, disp_mean = 0;
-  for (double v : ee) ee_mean += v;
-  for (double v : disp) disp_mean += v;
+  const double ee_sum = std::accumulate(ee.begin(), ee.end(), 0.0);
+  const double disp_sum = std::accumulate(disp.begin(), disp.end(), 0.0);
   std::printf("%-5s  %3d episodes  %6zu steps  success %.3f  return %.4f  T_s ee error mean %.4f p90 %.4f  "
               "T_a displacement error mean %.4f p90 %.4f\n",
-              name, episodes, ee.size(), double(successes) / episodes, total_return / episodes, ee_mean / double(ee.size()),
-              percentile(ee, 0.9), disp_mean / double(disp.size()), percentile(disp, 0.9));
+              name, episodes, ee.size(), double(successes) / episodes, total_return / episodes, ee_sum / double(ee.size()),
+              percentile(ee, 0.9), disp_sum / double(disp.size()), percentile(disp, 0.9));
+}
+
+/// `text` as a whole number, or nullopt when it is not one (or has trailing characters).
+template <class Int>
+std::optional<Int> parse_whole(std::string_view text) {
+  Int v{};
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  return v;
+}
+
+/// Reports a bad option value (naming both) and returns the usage exit status.
+int bad_value(const char* option, const char* value, const char* expected) {
+  std::fprintf(stderr, "mapping_shift: %s '%s' is not %s\n", option, value, expected);
+  return 2;
 }
 
 }  // namespace
@@ -106,16 +124,22 @@ int main(int argc, char** argv) {
     if (a == "--mapping") mapping = v;
     else if (a == "--reach-policy") reach_policy = v;
     else if (a == "--push-policy") push_policy = v;
-    else if (a == "--episodes") episodes = std::atoi(v);
-    else if (a == "--eval-seed") eval_seed = std::strtoull(v, nullptr, 10);
-    else {
+    else if (a == "--episodes") {
+      const auto e = parse_whole<int>(v);
+      if (!e || *e < 1) return bad_value(argv[i - 1], v, "a positive integer");
+      episodes = *e;
+    } else if (a == "--eval-seed") {
+      const auto seed = parse_whole<std::uint64_t>(v);
+      if (!seed) return bad_value(argv[i - 1], v, "a non-negative integer");
+      eval_seed = *seed;
+    } else {
       std::fprintf(stderr, "mapping_shift: unknown argument %s\n", argv[i - 1]);
       return 2;
     }
   }
-  if (mapping.empty() || reach_policy.empty() || push_policy.empty() || episodes < 1) {
+  if (mapping.empty() || reach_policy.empty() || push_policy.empty()) {
     std::fprintf(stderr,
-                 "usage: mapping_shift --mapping FILE --reach-policy FILE --push-policy FILE [--episodes K >= 1] "
+                 "usage: mapping_shift --mapping FILE --reach-policy FILE --push-policy FILE [--episodes K] "
                  "[--eval-seed S]\n");
     return 2;
   }

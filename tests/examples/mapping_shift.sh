@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # examples/mapping_shift on small CLI-made files: it runs the same episodes and actions as
 # `armxfer transfer-eval` (same success rate and mean return on both tasks), its errors are finite
-# and non-negative, and it refuses a truncated mapping file and a missing argument.
+# and non-negative, and it refuses a truncated mapping file, a missing argument and a bad number.
 #   mapping_shift.sh ARMXFER MAPPING_SHIFT WORKDIR
 set -euo pipefail
 A=$(realpath "$1") MS=$(realpath "$2") D=$3
@@ -40,7 +40,11 @@ head -c 100 map.bin > truncated.bin
 if "$MS" --mapping truncated.bin --reach-policy r2/checkpoint.bin --push-policy p2/checkpoint.bin 2> err.txt; then
   fail "a truncated mapping file was accepted"
 fi
-grep -qi "truncated\|size\|checksum" err.txt || fail "the error does not say what is wrong: $(cat err.txt)"
+grep -q "truncated" err.txt || fail "the error does not say what is wrong: $(cat err.txt)"
 if "$MS" --mapping map.bin --reach-policy r2/checkpoint.bin 2> err.txt; then fail "a missing --push-policy was accepted"; fi
 grep -q "usage" err.txt || fail "no usage line for a missing argument"
+if "$MS" --mapping map.bin --reach-policy r2/checkpoint.bin --push-policy p2/checkpoint.bin --episodes 2x 2> err.txt; then
+  fail "--episodes 2x was accepted"
+fi
+grep -q "episodes '2x'" err.txt || fail "the error does not name the bad value: $(cat err.txt)"
 echo "mapping_shift: OK"
