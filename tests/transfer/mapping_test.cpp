@@ -93,7 +93,8 @@ TEST_CASE("MappingConfig is reflected: defaults, text, overrides, validation nam
   const std::string text = to_text(c, "mapping");
   CHECK(text.find("mapping.w_kinematic=0\n") != std::string::npos);
   CHECK(text.find("mapping.conditioned_action=true\n") != std::string::npos);
-  CHECK(field_keys(c).size() == 12);
+  CHECK(field_keys(c).size() == 13);
+  CHECK(text.find("mapping.kinematic_samples=0\n") != std::string::npos);
   set_field(c, "w_cycle", "0.5");
   CHECK(c.w_cycle == 0.5);
   CHECK(apply_overrides(c, "mapping", {"mapping.epochs=3", "task.eps=0.1"}) == 1);
@@ -108,6 +109,13 @@ TEST_CASE("MappingConfig is reflected: defaults, text, overrides, validation nam
   bad = MappingConfig{};
   bad.w_kinematic = -1;
   CHECK_THROWS_WITH((Map23(Arm2::uniform(), Arm3::uniform(), bad)), Catch::Contains("mapping.w_kinematic"));
+  bad = MappingConfig{};
+  bad.w_kinematic = 1;
+  bad.kinematic_samples = -1;
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("mapping.kinematic_samples") && Catch::Contains("-1"));
+  bad.w_kinematic = 0;
+  bad.kinematic_samples = 8;  // samples carry only the kinematic terms: with them off, a mistake
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("mapping.kinematic_samples") && Catch::Contains("w_kinematic is 0"));
 }
 
 TEST_CASE("Mapping fitted on ScriptedReach pairs: errors without and with the kinematic loss",
@@ -140,6 +148,55 @@ TEST_CASE("Mapping fitted on ScriptedReach pairs: errors without and with the ki
   CHECK(rk.validation.ee_displacement_error_mean < rp.validation.ee_displacement_error_mean);
   // ... and with two refinement iterations at inference the error is below 1% of the reach.
   CHECK(re.ee_error_mean < 0.01);
+}
+
+namespace {
+
+struct UniformErrors {
+  double ee = 0, displacement = 0;
+};
+
+// T_s's end-effector error and T_a's displacement error (MappingErrors' definitions) at `n`
+// uniformly drawn target joints (normalised, in [-1, 1)) and source actions: off the recorded states.
+UniformErrors uniform_errors(const Map23& m, int n) {
+  Rng rng(99);
+  const float pi = pi_v<float>;
+  UniformErrors u;
+  for (int k = 0; k < n; ++k) {
+    Vector<float, 3> q;
+    Vector<float, 2> a;
+    for (int i = 0; i < 3; ++i) q[i] = rng.uniform(-1.f, 1.f);
+    for (int i = 0; i < 2; ++i) a[i] = rng.uniform(-1.f, 1.f);
+    const Vector<float, 2> ts = m.map_joints(q);
+    u.ee += (m.source().end_effector(ts * pi) / m.source().reach() - m.target().end_effector(q * pi) / m.target().reach()).norm();
+    u.displacement += (m.target().jacobian(q * pi) * m.map_action(a, q) / m.target().reach() -
+                       m.source().jacobian(ts * pi) * a / m.source().reach()).norm();
+  }
+  u.ee /= n;
+  u.displacement /= n;
+  return u;
+}
+
+}  // namespace
+
+TEST_CASE("Mapping kinematic samples: the kinematic terms also hold off the recorded states", "[transfer][mapping][fit]") {
+  // The ScriptedReach pairs cover the paths of a scripted reacher only; the fit with 256 uniformly
+  // drawn samples per batch (40 epochs) against the pairs-only kinematic fit (150 epochs).
+  MappingConfig cfg;
+  cfg.seed = 7;
+  cfg.w_kinematic = 100;
+  cfg.kinematic_samples = 256;
+  cfg.epochs = 40;
+  Map23 sampled;
+  const MappingReport rs = sampled.fit(recorded().data, recorded().dtw, cfg);
+  const UniformErrors u0 = uniform_errors(fitted(true).map, 2000), us = uniform_errors(sampled, 2000);
+  std::printf("Mapping<2,3> at 2000 uniform joints and actions: T_s ee error %.4f -> %.4f, T_a displacement error "
+              "%.4f -> %.4f with 256 samples per batch (validation ee %.4f -> %.4f; %.1f s)\n",
+              u0.ee, us.ee, u0.displacement, us.displacement, fitted(true).report.validation.ee_error_mean,
+              rs.validation.ee_error_mean, rs.seconds);
+  CHECK(us.ee < 0.7 * u0.ee);
+  CHECK(us.displacement < 0.6 * u0.displacement);
+  CHECK(rs.validation.ee_error_mean < 0.03);  // still kinematic on the recorded states
 }
 
 TEST_CASE("Mapping alignment comparison: time-index pairs against DTW pairs (printed)", "[transfer][mapping][fit]") {

@@ -30,6 +30,12 @@
 /// `m` is 1 for pairs where both samples are of running arms (`src_done = dst_done = 0`; a frozen
 /// arm's zero action is not a correspondence) and 0 otherwise.
 ///
+/// Pair and cycle terms are means over the batch's aligned pairs, kinematic terms over all its
+/// columns. The kinematic terms need no correspondence, so `fit` can add `kinematic_samples`
+/// columns per batch drawn uniformly (joints in [-1, 1) for both arms, actions in [-1, 1]) on
+/// which only they are evaluated (`Batch::pair_mask` 0): the aligned Reach pairs cover only the
+/// states the two Reach policies visit, and a transferred policy on another task goes elsewhere.
+///
 /// A mapping from a redundant arm to a smaller one (`T_s` for M > N) is many-to-one, so its cycle
 /// `T_s^-1(T_s(s'))` cannot be the identity: the cycle errors are reported per direction.
 #include <armxfer/core/error.hpp>
@@ -104,6 +110,9 @@ struct MappingConfig {
   double w_pair = 1.0;               ///< Weight of the pairwise regression terms.
   double w_cycle = 0.1;              ///< Weight of the cycle-consistency terms.
   double w_kinematic = 0.0;          ///< Weight of the kinematic-consistency terms (0 = off).
+  /// Columns per batch, in addition to `batch_size` pairs, of uniformly drawn joints and actions
+  /// on which only the kinematic terms are evaluated (0 = none; needs `w_kinematic` > 0).
+  int kinematic_samples = 0;
   bool conditioned_action = true;    ///< `T_a` (`T_a^-1`) also receives the target (source) joints.
   double validation_fraction = 0.2;  ///< Fraction of the episodes held out for validation.
   double max_grad_norm = 1.0;        ///< Per-network gradient-norm clip (0 = off).
@@ -125,6 +134,10 @@ struct MappingConfig {
     require_non_negative("mapping.w_kinematic", w_kinematic);
     require(w_pair + w_cycle + w_kinematic > 0, "mapping.w_pair", w_pair,
             "w_pair + w_cycle + w_kinematic must be > 0");
+    require(kinematic_samples >= 0 && kinematic_samples <= 65536, "mapping.kinematic_samples", kinematic_samples,
+            "must be in [0, 65536]");
+    require(kinematic_samples == 0 || w_kinematic > 0, "mapping.kinematic_samples", kinematic_samples,
+            "must be 0 when mapping.w_kinematic is 0 (only the kinematic terms are evaluated on them)");
     require(std::isfinite(validation_fraction) && validation_fraction >= 0 && validation_fraction < 1,
             "mapping.validation_fraction", validation_fraction, "must be in [0, 1)");
     require_non_negative("mapping.max_grad_norm", max_grad_norm);
@@ -136,7 +149,7 @@ struct MappingConfig {
 }  // namespace armxfer
 
 BOOST_HANA_ADAPT_STRUCT(armxfer::MappingConfig, epochs, batch_size, learning_rate, final_lr_fraction, w_pair, w_cycle,
-                        w_kinematic, conditioned_action, validation_fraction, max_grad_norm, refine_iterations, seed);
+                        w_kinematic, kinematic_samples, conditioned_action, validation_fraction, max_grad_norm, refine_iterations, seed);
 
 namespace armxfer {
 
@@ -274,21 +287,25 @@ class Mapping {
   static constexpr Index num_params =
       Index(JointNet::num_params) + JointInverseNet::num_params + ActionNet::num_params + ActionInverseNet::num_params;
 
-  /// A batch of aligned pairs, one column each: what the loss is computed on.
+  /// A batch of aligned pairs, one column each, and optionally of unpaired samples for the
+  /// kinematic terms (`pair_mask` 0): what the loss is computed on.
   struct Batch {
     Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic> src_joints;   ///< s (normalised).
     Eigen::Matrix<Scalar, dst_dof, Eigen::Dynamic> dst_joints;   ///< s' (normalised).
     Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic> src_actions;  ///< a.
     Eigen::Matrix<Scalar, dst_dof, Eigen::Dynamic> dst_actions;  ///< a'.
     Eigen::Array<Scalar, 1, Eigen::Dynamic> action_mask;         ///< m: 1 when both arms were running.
+    /// 1 for an aligned pair, 0 for a column on which only the kinematic terms are evaluated.
+    Eigen::Array<Scalar, 1, Eigen::Dynamic> pair_mask;
 
-    /// Allocates `b` columns.
+    /// Allocates `b` columns (`pair_mask` 1: all aligned pairs).
     void resize(Index b) {
       src_joints.resize(src_dof, b);
       dst_joints.resize(dst_dof, b);
       src_actions.resize(src_dof, b);
       dst_actions.resize(dst_dof, b);
       action_mask.resize(b);
+      pair_mask.setOnes(b);
     }
     /// Number of pairs.
     [[nodiscard]] Index size() const noexcept { return src_joints.cols(); }
@@ -380,7 +397,8 @@ class Mapping {
   /// episode, a random fraction of the pairs. Then `epochs` passes of shuffled mini-batches of
   /// `batch_size` pairs (the last partial batch of an epoch is dropped when there is a full
   /// one), Adam per network with a linearly decaying step size and per-network gradient-norm
-  /// clipping. Throws `std::invalid_argument` for a bad config, no pairs, a pair index outside
+  /// clipping. Each batch also gets `kinematic_samples` uniformly drawn columns (see this file's
+  /// description), from their own seeded stream. Throws `std::invalid_argument` for a bad config, no pairs, a pair index outside
   /// `d`, or a dataset recorded with other link lengths than this mapping's arms; `NumericalError`
   /// when a loss becomes non-finite.
   MappingReport fit(const Dataset& d, const IndexPairs& pairs, const Config& config) {
@@ -413,9 +431,12 @@ class Mapping {
         o3(ActionInverseNet::num_params, ac);
     std::vector<Index> order(static_cast<std::size_t>(n));
     for (Index i = 0; i < n; ++i) order[std::size_t(i)] = i;
-    Rng shuffle_rng(derive_seed(config_.seed, 2));
+    Rng shuffle_rng(derive_seed(config_.seed, 2)), sample_rng(derive_seed(config_.seed, 3));
+    const Index ks = config_.kinematic_samples;
     Batch batch;
-    batch.resize(bs);
+    batch.resize(bs + ks);
+    batch.pair_mask.tail(ks).setZero();
+    batch.action_mask.tail(ks).setOnes();
     Index step = 0;
     for (int epoch = 0; epoch < config_.epochs; ++epoch) {
       for (Index i = n - 1; i > 0; --i) std::swap(order[std::size_t(i)], order[shuffle_rng.below(std::uint64_t(i + 1))]);
@@ -428,6 +449,12 @@ class Mapping {
           batch.src_actions.col(c) = all.src_actions.col(j);
           batch.dst_actions.col(c) = all.dst_actions.col(j);
           batch.action_mask[c] = all.action_mask[j];
+        }
+        for (Index c = bs; c < bs + ks; ++c) {
+          for (int i = 0; i < src_dof; ++i) batch.src_joints(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
+          for (int i = 0; i < dst_dof; ++i) batch.dst_joints(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
+          for (int i = 0; i < src_dof; ++i) batch.src_actions(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
+          for (int i = 0; i < dst_dof; ++i) batch.dst_actions(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
         }
         const double loss = loss_and_gradient(batch);
         if (!std::isfinite(loss))
@@ -646,9 +673,14 @@ class Mapping {
     constexpr int N = src_dof, M = dst_dof;
     const Index B = b.size();
     require(B > 0, "Mapping::loss: batch size", B, "must be > 0");
+    require(b.action_mask.size() == B && b.pair_mask.size() == B, "Mapping::loss: mask sizes",
+            concat(b.action_mask.size(), ",", b.pair_mask.size()), concat("must equal the batch size ", B));
     const Scalar pi = pi_v<Scalar>, inv_rs = Scalar(1) / src_.reach(), inv_rd = Scalar(1) / dst_.reach();
     const double wp = config_.w_pair, wc = config_.w_cycle, wk = config_.w_kinematic;
-    const Scalar sc = Scalar(2) / Scalar(B);  // d/dr of (1/B) |r|^2 is (2/B) r
+    // Pair and cycle terms: means over the P aligned pairs; kinematic terms: over all B columns.
+    const Scalar P = std::max(Scalar(1), b.pair_mask.sum());
+    const Scalar sp = Scalar(2) / P;          // d/dr of (1/P) |r|^2 is (2/P) r
+    const Scalar sc = Scalar(2) / Scalar(B);
     if (grad) {
       ts_.zero_grad();
       tsi_.zero_grad();
@@ -676,15 +708,18 @@ class Mapping {
     g_si_.setZero(M, 2 * B);
     {
       // Joint residuals are angle differences: wrapped to [-1, 1) (normalised units).
-      const auto r1 = wrapped(out_s.leftCols(B) - b.src_joints);
-      const auto r2 = wrapped(out_si.leftCols(B) - b.dst_joints);
-      const auto c2 = wrapped(out_s.rightCols(B) - b.src_joints);
-      const auto c1 = wrapped(out_si.rightCols(B) - b.dst_joints);
-      L += wp * (r1.squaredNorm() + r2.squaredNorm()) / double(B) + wc * (c1.squaredNorm() + c2.squaredNorm()) / double(B);
-      g_s_.leftCols(B) = Scalar(wp) * sc * r1;
-      g_si_.leftCols(B) = Scalar(wp) * sc * r2;
-      g_s_.rightCols(B) = Scalar(wc) * sc * c2;
-      g_si_.rightCols(B) = Scalar(wc) * sc * c1;
+      // Masked by pair_mask (0 or 1, so r * p * p = r * p in the gradients).
+      const auto& pm = b.pair_mask;
+      const auto r1 = (wrapped(out_s.leftCols(B) - b.src_joints).array().rowwise() * pm).matrix().eval();
+      const auto r2 = (wrapped(out_si.leftCols(B) - b.dst_joints).array().rowwise() * pm).matrix().eval();
+      const auto c2 = (wrapped(out_s.rightCols(B) - b.src_joints).array().rowwise() * pm).matrix().eval();
+      const auto c1 = (wrapped(out_si.rightCols(B) - b.dst_joints).array().rowwise() * pm).matrix().eval();
+      L += wp * double(r1.squaredNorm() + r2.squaredNorm()) / double(P) +
+           wc * double(c1.squaredNorm() + c2.squaredNorm()) / double(P);
+      g_s_.leftCols(B) = Scalar(wp) * sp * r1;
+      g_si_.leftCols(B) = Scalar(wp) * sp * r2;
+      g_s_.rightCols(B) = Scalar(wc) * sp * c2;
+      g_si_.rightCols(B) = Scalar(wc) * sp * c1;
       if (wk > 0) {
         for (Index c = 0; c < B; ++c) {
           const typename SrcArm::Configuration qs = y1_.col(c) * pi;
@@ -725,15 +760,17 @@ class Mapping {
     g_a_.setZero(M, 2 * B);
     g_ai_.setZero(N, 2 * B);
     {
-      const auto r1 = ((out_a.leftCols(B) - b.dst_actions).array().rowwise() * b.action_mask).matrix().eval();
-      const auto r2 = ((out_ai.leftCols(B) - b.src_actions).array().rowwise() * b.action_mask).matrix().eval();
-      const auto c1 = (out_ai.rightCols(B) - b.src_actions).eval();
-      const auto c2 = (out_a.rightCols(B) - b.dst_actions).eval();
-      L += wp * (r1.squaredNorm() + r2.squaredNorm()) / double(B) + wc * (c1.squaredNorm() + c2.squaredNorm()) / double(B);
-      g_a_.leftCols(B) = Scalar(wp) * sc * r1;  // the mask is 0 or 1: r * m * m = r * m
-      g_ai_.leftCols(B) = Scalar(wp) * sc * r2;
-      g_a_.rightCols(B) = Scalar(wc) * sc * c2;
-      g_ai_.rightCols(B) = Scalar(wc) * sc * c1;
+      const auto pam = (b.action_mask * b.pair_mask).eval();
+      const auto r1 = ((out_a.leftCols(B) - b.dst_actions).array().rowwise() * pam).matrix().eval();
+      const auto r2 = ((out_ai.leftCols(B) - b.src_actions).array().rowwise() * pam).matrix().eval();
+      const auto c1 = ((out_ai.rightCols(B) - b.src_actions).array().rowwise() * b.pair_mask).matrix().eval();
+      const auto c2 = ((out_a.rightCols(B) - b.dst_actions).array().rowwise() * b.pair_mask).matrix().eval();
+      L += wp * double(r1.squaredNorm() + r2.squaredNorm()) / double(P) +
+           wc * double(c1.squaredNorm() + c2.squaredNorm()) / double(P);
+      g_a_.leftCols(B) = Scalar(wp) * sp * r1;  // the masks are 0 or 1: r * m * m = r * m
+      g_ai_.leftCols(B) = Scalar(wp) * sp * r2;
+      g_a_.rightCols(B) = Scalar(wc) * sp * c2;
+      g_ai_.rightCols(B) = Scalar(wc) * sp * c1;
       if (wk > 0) {
         // T_a at target joints s' meets the source arm at T_s(s') (as in a Transferred policy),
         // T_a^-1 at source joints s meets the target arm at T_s^-1(s); the gradient also flows
