@@ -40,6 +40,7 @@ struct StudyConfig {
   int record_episodes = 200;                    ///< Aligned Reach episodes recorded per seed.
   int mapping_epochs = 40;                      ///< Epochs of each mapping fit.
   double kinematic_weight = 100.0;              ///< w_kinematic of the kinematic variant.
+  int kinematic_samples = 1024;                 ///< mapping.kinematic_samples of the kinematic variant: uniformly drawn joints and actions per batch for its kinematic terms (0 = the aligned pairs only).
   int refine_iterations = 2;                    ///< Inference-time IK refinement of the kinematic variant.
   bool freeze_source = false;                   ///< Fine-tuning keeps the source policy network fixed.
   double finetune_learning_rate = 1e-4;         ///< Adam step size of fine-tuning (ppo.learning_rate trains from scratch).
@@ -70,6 +71,8 @@ struct StudyConfig {
     require(record_episodes >= 2, "study.record_episodes", record_episodes, "must be >= 2 (train/validation split)");
     require(mapping_epochs >= 1, "study.mapping_epochs", mapping_epochs, "must be >= 1");
     require_non_negative("study.kinematic_weight", kinematic_weight);
+    require(kinematic_samples >= 0 && kinematic_samples <= 65536, "study.kinematic_samples", kinematic_samples,
+            "must be in [0, 65536]");
     require(refine_iterations >= 0 && refine_iterations <= 100, "study.refine_iterations", refine_iterations,
             "must be in [0, 100]");
     require_positive("study.finetune_learning_rate", finetune_learning_rate);
@@ -108,7 +111,7 @@ struct StudyConfig {
 
 BOOST_HANA_ADAPT_STRUCT(armxfer::study::StudyConfig, seeds, first_seed, workers, reach_steps, src_push_steps,
                         scratch_push_steps, finetune_push_steps, finetune_reach_steps, eval_points, eval_episodes,
-                        eval_seed, record_episodes, mapping_epochs, kinematic_weight, refine_iterations, freeze_source,
+                        eval_seed, record_episodes, mapping_epochs, kinematic_weight, kinematic_samples, refine_iterations, freeze_source,
                         finetune_learning_rate, finetune_critic_warmup, finetune_freeze_mapping);
 
 namespace armxfer::study {
@@ -321,10 +324,12 @@ class Study {
     c.seed = seed;
     c.conditioned_action = false;
     c.w_kinematic = 0;
+    c.kinematic_samples = 0;
     c.refine_iterations = 0;
     if (m == Method::kinematic) {
       c.conditioned_action = true;
       c.w_kinematic = cfg_.kinematic_weight;
+      c.kinematic_samples = cfg_.kinematic_weight > 0 ? cfg_.kinematic_samples : 0;
       c.refine_iterations = cfg_.refine_iterations;
     }
     return c;
