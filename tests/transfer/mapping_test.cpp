@@ -152,29 +152,25 @@ TEST_CASE("Mapping fitted on ScriptedReach pairs: errors without and with the ki
 
 namespace {
 
-struct UniformErrors {
-  double ee = 0, displacement = 0;
-};
-
-// T_s's end-effector error and T_a's displacement error (MappingErrors' definitions) at `n`
-// uniformly drawn target joints (normalised, in [-1, 1)) and source actions: off the recorded states.
-UniformErrors uniform_errors(const Map23& m, int n) {
+// `measure_mapping` at `n` uniformly drawn target joints (normalised, in [-1, 1)) and source
+// actions, each a pair of running arms: T_s's end-effector error and T_a's displacement error off
+// the recorded states (the other errors of the result mean nothing here).
+MappingErrors uniform_errors(const Map23& m, int n) {
   Rng rng(99);
-  const float pi = pi_v<float>;
-  UniformErrors u;
-  for (int k = 0; k < n; ++k) {
-    Vector<float, 3> q;
-    Vector<float, 2> a;
-    for (int i = 0; i < 3; ++i) q[i] = rng.uniform(-1.f, 1.f);
-    for (int i = 0; i < 2; ++i) a[i] = rng.uniform(-1.f, 1.f);
-    const Vector<float, 2> ts = m.map_joints(q);
-    u.ee += (m.source().end_effector(ts * pi) / m.source().reach() - m.target().end_effector(q * pi) / m.target().reach()).norm();
-    u.displacement += (m.target().jacobian(q * pi) * m.map_action(a, q) / m.target().reach() -
-                       m.source().jacobian(ts * pi) * a / m.source().reach()).norm();
+  AlignedDataset<2, 3> d;
+  d.resize(n, 1);
+  d.src_obs.setZero();
+  d.dst_obs.setZero();
+  d.dst_act.setZero();
+  d.src_done.setZero();
+  d.dst_done.setZero();
+  IndexPairs pairs;
+  for (Index k = 0; k < n; ++k) {
+    for (int i = 0; i < 3; ++i) d.dst_obs(i, k) = rng.uniform(-1.f, 1.f);
+    for (int i = 0; i < 2; ++i) d.src_act(i, k) = rng.uniform(-1.f, 1.f);
+    pairs.push_back({k, k});
   }
-  u.ee /= n;
-  u.displacement /= n;
-  return u;
+  return measure_mapping(m, d, pairs, m.source(), m.target());
 }
 
 }  // namespace
@@ -189,13 +185,14 @@ TEST_CASE("Mapping kinematic samples: the kinematic terms also hold off the reco
   cfg.epochs = 40;
   Map23 sampled;
   const MappingReport rs = sampled.fit(recorded().data, recorded().dtw, cfg);
-  const UniformErrors u0 = uniform_errors(fitted(true).map, 2000), us = uniform_errors(sampled, 2000);
+  const MappingErrors u0 = uniform_errors(fitted(true).map, 2000), us = uniform_errors(sampled, 2000);
   std::printf("Mapping<2,3> at 2000 uniform joints and actions: T_s ee error %.4f -> %.4f, T_a displacement error "
               "%.4f -> %.4f with 256 samples per batch (validation ee %.4f -> %.4f; %.1f s)\n",
-              u0.ee, us.ee, u0.displacement, us.displacement, fitted(true).report.validation.ee_error_mean,
+              u0.ee_error_mean, us.ee_error_mean, u0.ee_displacement_error_mean, us.ee_displacement_error_mean,
+              fitted(true).report.validation.ee_error_mean,
               rs.validation.ee_error_mean, rs.seconds);
-  CHECK(us.ee < 0.7 * u0.ee);
-  CHECK(us.displacement < 0.6 * u0.displacement);
+  CHECK(us.ee_error_mean < 0.7 * u0.ee_error_mean);
+  CHECK(us.ee_displacement_error_mean < 0.6 * u0.ee_displacement_error_mean);
   CHECK(rs.validation.ee_error_mean < 0.03);  // still kinematic on the recorded states
 }
 
