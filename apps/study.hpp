@@ -13,6 +13,7 @@
 
 #include <boost/hana/adapt_struct.hpp>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -30,7 +31,8 @@ struct StudyConfig {
   std::uint64_t first_seed = 1;                 ///< Seeds are first_seed, first_seed + 1, ...
   int workers = 2;                              ///< Stages run in parallel (one thread each).
   std::int64_t reach_steps = 3'000'000;         ///< PPO on source Reach and on target Reach (the Reach scratch baseline).
-  std::int64_t src_push_steps = 16'000'000;     ///< PPO on source Push.
+  std::int64_t record_reach_steps = 3'000'000;  ///< PPO on target Reach for the policy that records the aligned episodes, counted in time to threshold (equal to reach_steps: the Reach scratch baseline records; at 1M two of five seeds' recording policies succeed on 14% and 51% of the episodes and the learned mappings lose: README).
+  std::int64_t src_push_steps = 40'000'000;     ///< PPO on source Push (at 16M it succeeds on 0.79 of the episodes, at 40M on 0.93).
   std::int64_t scratch_push_steps = 32'000'000; ///< PPO from scratch on target Push (the baseline; at 24M two of five seeds were still climbing, at 32M all five are at their plateau).
   std::int64_t finetune_push_steps = 2'000'000; ///< Fine-tuning on target Push, per method.
   std::int64_t finetune_reach_steps = 300'000;  ///< Fine-tuning on target Reach, per method.
@@ -54,8 +56,9 @@ struct StudyConfig {
     std::int64_t steps;
     bool finetune;
   };
-  [[nodiscard]] std::array<Budget, 5> budgets() const {
+  [[nodiscard]] std::array<Budget, 6> budgets() const {
     return {{{"study.reach_steps", reach_steps, false},
+             {"study.record_reach_steps", record_reach_steps, false},
              {"study.src_push_steps", src_push_steps, false},
              {"study.scratch_push_steps", scratch_push_steps, false},
              {"study.finetune_push_steps", finetune_push_steps, true},
@@ -84,6 +87,7 @@ struct StudyConfig {
     StudyConfig c;
     c.seeds = 2;
     c.reach_steps = 600'000;
+    c.record_reach_steps = 600'000;  // the Reach baseline records
     c.src_push_steps = 2'000'000;
     c.scratch_push_steps = 2'000'000;
     c.finetune_push_steps = 400'000;
@@ -109,7 +113,8 @@ struct StudyConfig {
 
 }  // namespace armxfer::study
 
-BOOST_HANA_ADAPT_STRUCT(armxfer::study::StudyConfig, seeds, first_seed, workers, reach_steps, src_push_steps,
+BOOST_HANA_ADAPT_STRUCT(armxfer::study::StudyConfig, seeds, first_seed, workers, reach_steps, record_reach_steps,
+                        src_push_steps,
                         scratch_push_steps, finetune_push_steps, finetune_reach_steps, eval_points, eval_episodes,
                         eval_seed, record_episodes, mapping_epochs, kinematic_weight, kinematic_samples, refine_iterations, freeze_source,
                         finetune_learning_rate, finetune_critic_warmup, finetune_freeze_mapping);
@@ -308,6 +313,7 @@ class Study {
 
   struct SeedStages {
     Stage reach_src, reach_dst, record, push_src, push_scratch;
+    Stage reach_rec;  // the target Reach policy that records: reach_dst when the budgets are equal
     Stage unn_reach_src, unn_push_src, unn_align;  // the UNN baseline (study_unn.hpp)
     std::map<Method, Stage> maps;                       // learned methods
     std::map<std::pair<int, Method>, Stage> transfers;  // (task 0 reach / 1 push, method)
@@ -345,8 +351,11 @@ class Study {
       SeedStages ss;
       ss.reach_src = stage(seed_name("reach-src", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)));
       ss.reach_dst = stage(seed_name("reach-dst", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)));
+      ss.reach_rec = cfg_.record_reach_steps == cfg_.reach_steps
+                         ? ss.reach_dst
+                         : stage(seed_name("reach-rec", s), ppo_text(cfg_.record_reach_steps, std::uint64_t(s)));
       ss.record = stage(seed_name("record", s), concat("episodes=", cfg_.record_episodes, " seed=", s, "\n", ss.reach_src.key,
-                                                       " ", ss.reach_dst.key));
+                                                       " ", ss.reach_rec.key));
       for (Method m : learned_methods)
         ss.maps[m] = stage(seed_name(("map-" + method_name(m)).c_str(), s),
                            concat(to_text(mapping_config(m, std::uint64_t(s)), "mapping"), "\nalign=",
@@ -423,7 +432,13 @@ class Study {
       const auto rd = add(ss.reach_dst, {}, cfg_.reach_steps, [this, &ss, seed, &prog] {
         train_stage<Dst<Task<Reach>>>(ss.reach_dst, DstArm::uniform(), cfg_.reach_steps, seed, prog);
       });
-      const auto rec = add(ss.record, {rs, rd}, 0, [this, &ss, seed] { record_stage(ss, seed); });
+      const auto rr = cfg_.record_reach_steps == cfg_.reach_steps
+                          ? rd
+                          : add(ss.reach_rec, {}, cfg_.record_reach_steps, [this, &ss, seed, &prog] {
+                              train_stage<Dst<Task<Reach>>>(ss.reach_rec, DstArm::uniform(), cfg_.record_reach_steps, seed,
+                                                            prog);
+                            });
+      const auto rec = add(ss.record, {rs, rr}, 0, [this, &ss, seed] { record_stage(ss, seed); });
       std::map<Method, std::size_t> map_idx;
       for (Method m : learned_methods)
         map_idx[m] = add(ss.maps.at(m), {rec}, 0, [this, &ss, m, seed] { fit_stage(ss, m, seed); });
@@ -510,7 +525,7 @@ class Study {
   void record_stage(const SeedStages& ss, std::uint64_t seed) {
     build_stage(ss.record, describe(ss.record), [&](const std::filesystem::path& dir) {
       auto ps = load_policy<Src<Task<Reach>>>(ss.reach_src);
-      auto pd = load_policy<Dst<Task<Reach>>>(ss.reach_dst);
+      auto pd = load_policy<Dst<Task<Reach>>>(ss.reach_rec);
       const Env<SrcArm, Task<Reach>> es;
       const Env<DstArm, Task<Reach>> ed;
       const Dataset d = record_aligned<SrcArm, DstArm>(ps, pd, es, ed, cfg_.record_episodes, derive_seed(seed, 77));

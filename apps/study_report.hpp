@@ -47,7 +47,9 @@ void Study<N, M>::report() {
                              ") with the deterministic policy. Intervals are 95% percentile-bootstrap intervals of "
                              "the mean over seeds."));
   doc.intro.push_back(concat("Budgets (target env steps unless said): source Reach and target Reach PPO ", cfg_.reach_steps,
-                             " each; source Push PPO ", cfg_.src_push_steps, " (source steps); target Push from scratch ",
+                             " each; target Reach PPO for the recording policy ", cfg_.record_reach_steps,
+                             cfg_.record_reach_steps == cfg_.reach_steps ? " (the Reach baseline itself)" : "",
+                             "; source Push PPO ", cfg_.src_push_steps, " (source steps); target Push from scratch ",
                              cfg_.scratch_push_steps, "; fine-tuning ", cfg_.finetune_push_steps, " (Push) and ",
                              cfg_.finetune_reach_steps, " (Reach) per method; ", cfg_.record_episodes,
                              " aligned Reach episodes per seed for the mappings and the UNN alignment. The UNN "
@@ -291,7 +293,7 @@ void Study<N, M>::report() {
         cs.push_back(load_curve(st / "curve.csv", "eval/success_rate"));
         cr.push_back(load_curve(st / "curve.csv", "eval/mean_return"));
         const double rec = aligned_data ? record_steps[std::size_t(k)] : 0.0;
-        const double reach = aligned_data ? double(cfg_.reach_steps) : 0.0;
+        const double reach = aligned_data ? double(cfg_.record_reach_steps) : 0.0;
         MetricOptions o;
         o.threshold = threshold;
         o.alignment_steps = rec;
@@ -339,6 +341,13 @@ void Study<N, M>::report() {
       const Interval fin_dist = ci(col(fin, dist)), jump_ci = ci(jump), asym_ci = ci(asym), auc_ci = ci(auc);
       const Interval ratio_ci = ci(ratio), ttt_ci = ci(ttt), ttt_rec_ci = ci(ttt_rec), ttt_all_ci = ci(ttt_all);
       const Interval speed_ci = ci(speed);
+      // Over every seed, a seed that never reaches the threshold counting as no speed-up (0): at or
+      // above a value on at least half of the seeds, unlike the mean over the seeds that reach it.
+      std::vector<double> speed_all(speed);
+      for (double& x : speed_all) x = std::isfinite(x) ? x : 0.0;
+      std::sort(speed_all.begin(), speed_all.end());
+      const double speed_median = S % 2 ? speed_all[std::size_t(S / 2)]
+                                        : 0.5 * (speed_all[std::size_t(S / 2 - 1)] + speed_all[std::size_t(S / 2)]);
       put("zero_shot_success", zs_succ);
       put("zero_shot_return", zs_ret);
       put("zero_shot_final_distance", zs_dist);
@@ -355,6 +364,7 @@ void Study<N, M>::report() {
       put("time_to_threshold_with_recording", ttt_rec_ci);
       put("time_to_threshold_with_recording_and_reach", ttt_all_ci);
       put("speedup_vs_scratch_all_counted", speed_ci);
+      js.field("speedup_vs_scratch_all_counted_median_all_seeds", speed_median);
       js.field("seeds_reaching_threshold", reached);
       js.end_object();
       zt.rows.push_back({method_label(m), format_interval(zs_succ), format_interval(kept_ci), format_interval(zs_ret, 1),
@@ -383,7 +393,7 @@ void Study<N, M>::report() {
                      "Time to threshold: target steps until the success curve "
                      "(linearly interpolated between evaluations) reaches the threshold; over the seeds that reach it. "
                      "Recording steps: target env steps of the aligned Reach episodes (mean ", fmt(record_steps_mean, 0),
-                     "); + target Reach PPO: also the ", cfg_.reach_steps,
+                     "); + target Reach PPO: also the ", cfg_.record_reach_steps,
                      " steps that trained the target Reach policy used for the recording. Scratch reaches the threshold at ",
                      detail::fmt_steps(scratch_ttt_ci), "; its last evaluation changed its success by ",
                      format_interval(plateau), " (plateau check).");
@@ -455,13 +465,15 @@ void Study<N, M>::report() {
   const double speed = bm.at("speedup_vs_scratch_all_counted").at("mean").is_number()
                            ? bm.at("speedup_vs_scratch_all_counted").at("mean").as_double()
                            : NAN;
+  const double speed_median = bm.at("speedup_vs_scratch_all_counted_median_all_seeds").as_double();
+  const int reached_best = bm.at("seeds_reaching_threshold").as_integer<int>();
   gt.rows.push_back({"best learned mapping: normalised zero-shot Push return >= 0.6", concat(best, ": ", fmt(norm)),
                      norm >= 0.6 ? "yes" : "no"});
   gt.rows.push_back({"fine-tuning from it reaches the threshold with >= 5x fewer target steps than scratch (alignment counted)",
-                     std::isfinite(speed)
-                         ? concat(best, ": ", fmt(speed, 2), "x")
-                         : concat(best, ": no seed on which both it and scratch reach the threshold"),
-                     speed >= 5 ? "yes" : "no"});
+                     concat(best, ": median over all ", S, " seeds (never reached = 0) ", fmt(speed_median, 2), "x; ",
+                            std::isfinite(speed) ? concat("mean ", fmt(speed, 2), "x over the ", reached_best, " reaching it")
+                                                 : std::string("no seed reaches it")),
+                     speed_median >= 5 ? "yes" : "no"});
   goals.tables.push_back(gt);
   {
     // UNN against full-policy transfer, per task: the same seeds, budgets and evaluations.

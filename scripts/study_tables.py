@@ -23,6 +23,12 @@ def steps(x):
     return f"{x['mean'] / 1e6:.2f}M"
 
 
+def median(r):
+    # Written by the study since session 11; older summaries lack it.
+    m = r.get("speedup_vs_scratch_all_counted_median_all_seeds")
+    return float("nan") if m is None else m
+
+
 def tables(d):
     s = json.load(open(d + "/summary.json"))
     t = json.load(open(d + "/timing.json"))
@@ -34,18 +40,19 @@ def tables(d):
                    f"scratch reaches it at {steps(sc['time_to_threshold'])}; scratch's last evaluation changed its "
                    f"success by {fmt(sc['last_eval_gain'])})\n")
         out.append("| method | zero-shot success | kept of source's | normalised zero-shot return | fine-tuned success "
-                   "| jumpstart | time to threshold (fine-tune / + recording / + target Reach PPO) | speed-up vs scratch |")
+                   "| jumpstart | time to threshold (fine-tune / + recording / + target Reach PPO) | speed-up vs scratch (seeds reaching it / median of all, never = 0) |")
         out.append("| --- | --- | --- | --- | --- | --- | --- | --- |")
         out.append(f"| source policy on the source arm | {fmt(T['source_policy_on_source_arm']['success'])} | 1 | | | | | |")
         out.append(f"| random | {fmt(T['random']['success'])} | | 0 | | | | |")
         out.append(f"| scratch ({sc['steps'] / 1e6:.1f}M steps) | | | 1 | {fmt(sc['success'])} | 0 | "
-                   f"{steps(sc['time_to_threshold'])} | 1 |")
+                   f"{steps(sc['time_to_threshold'])} | 1 / 1 |")
         for m, r in T["methods"].items():
             out.append(f"| {m} | {fmt(r['zero_shot_success'])} | {fmt(r['zero_shot_success_kept_of_source'])} | "
                        f"{fmt(r['normalized_zero_shot_return'])} | {fmt(r['finetuned_success'])} | {fmt(r['jumpstart'])} | "
                        f"{steps(r['time_to_threshold'])} / {steps(r['time_to_threshold_with_recording'])} / "
                        f"{steps(r['time_to_threshold_with_recording_and_reach'])} "
-                       f"({r['seeds_reaching_threshold']}/{s['seeds']} seeds) | {fmt(r['speedup_vs_scratch_all_counted'], 2)} |")
+                       f"({r['seeds_reaching_threshold']}/{s['seeds']} seeds) | {fmt(r['speedup_vs_scratch_all_counted'], 2)} / "
+                       f"{median(r):.2f} |")
     out.append("\n**Mappings (validation episodes; mean and interval over seeds)**\n")
     out.append("| variant | T_s end-effector error / reach | T_a end-effector displacement error | "
                "joint cycle error tgt->src->tgt | src->tgt->src |")

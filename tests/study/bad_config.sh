@@ -28,6 +28,7 @@ expect() {  # expect "<text the message must contain>" <study args...>
   rm -rf "$root"
 }
 expect "study.reach_steps = 0" --set study.reach_steps=0
+expect "study.record_reach_steps = 0" --set study.record_reach_steps=0
 expect "study.scratch_push_steps = -5" --set study.scratch_push_steps=-5
 # A budget below one PPO iteration of its stage's configuration (64 x 256 = 16384 steps here).
 expect "study.finetune_reach_steps = 10000: must be >= one PPO iteration (16384 steps)" \

@@ -8,7 +8,8 @@ bin=$1
 root=$2
 rm -rf "$root"
 mkdir -p "$root"
-args=(study --quick --quiet --set study.seeds=1 --set study.reach_steps=200000 --set study.src_push_steps=300000
+args=(study --quick --quiet --set study.seeds=1 --set study.reach_steps=200000 --set study.record_reach_steps=100000
+      --set study.src_push_steps=300000
       --set study.scratch_push_steps=300000 --set study.finetune_push_steps=100000 --set study.finetune_reach_steps=100000
       --set study.record_episodes=20 --set study.mapping_epochs=3 --set study.eval_episodes=20)
 "$bin" "${args[@]}" --out "$root/a" --name run --set study.workers=2
@@ -29,5 +30,6 @@ echo "killed after $done_before finished stages"
 [[ ! -e $root/b/run/summary.json ]] || { echo "summary written before the kill?"; exit 1; }
 "$bin" "${args[@]}" --out "$root/b" --name run --set study.workers=1
 ls -d "$root"/b/run/stages/*.partial-* 2> /dev/null && { echo "partial stage left behind"; exit 1; }
+ls "$root"/a/run/stages | grep -q "^reach-rec-s1-" || { echo "no reach-rec stage (record_reach_steps != reach_steps)"; exit 1; }
 cmp "$root/a/run/summary.json" "$root/b/run/summary.json"
 echo "resumed run: summary.json identical to the uninterrupted run"
