@@ -65,6 +65,9 @@ struct StudyConfig {
              {"study.finetune_reach_steps", finetune_reach_steps, true}}};
   }
 
+  /// Whether the Reach scratch baseline is also the policy that records the aligned episodes.
+  [[nodiscard]] bool baseline_records() const noexcept { return record_reach_steps == reach_steps; }
+
   void validate() const {
     require(seeds >= 1 && seeds <= 64, "study.seeds", seeds, "must be in [1, 64]");
     require(workers >= 1 && workers <= 64, "study.workers", workers, "must be in [1, 64]");
@@ -351,7 +354,7 @@ class Study {
       SeedStages ss;
       ss.reach_src = stage(seed_name("reach-src", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)));
       ss.reach_dst = stage(seed_name("reach-dst", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)));
-      ss.reach_rec = cfg_.record_reach_steps == cfg_.reach_steps
+      ss.reach_rec = cfg_.baseline_records()
                          ? ss.reach_dst
                          : stage(seed_name("reach-rec", s), ppo_text(cfg_.record_reach_steps, std::uint64_t(s)));
       ss.record = stage(seed_name("record", s), concat("episodes=", cfg_.record_episodes, " seed=", s, "\n", ss.reach_src.key,
@@ -432,7 +435,7 @@ class Study {
       const auto rd = add(ss.reach_dst, {}, cfg_.reach_steps, [this, &ss, seed, &prog] {
         train_stage<Dst<Task<Reach>>>(ss.reach_dst, DstArm::uniform(), cfg_.reach_steps, seed, prog);
       });
-      const auto rr = cfg_.record_reach_steps == cfg_.reach_steps
+      const auto rr = cfg_.baseline_records()
                           ? rd
                           : add(ss.reach_rec, {}, cfg_.record_reach_steps, [this, &ss, seed, &prog] {
                               train_stage<Dst<Task<Reach>>>(ss.reach_rec, DstArm::uniform(), cfg_.record_reach_steps, seed,

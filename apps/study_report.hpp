@@ -48,7 +48,7 @@ void Study<N, M>::report() {
                              "the mean over seeds."));
   doc.intro.push_back(concat("Budgets (target env steps unless said): source Reach and target Reach PPO ", cfg_.reach_steps,
                              " each; target Reach PPO for the recording policy ", cfg_.record_reach_steps,
-                             cfg_.record_reach_steps == cfg_.reach_steps ? " (the Reach baseline itself)" : "",
+                             cfg_.baseline_records() ? " (the Reach baseline itself)" : "",
                              "; source Push PPO ", cfg_.src_push_steps, " (source steps); target Push from scratch ",
                              cfg_.scratch_push_steps, "; fine-tuning ", cfg_.finetune_push_steps, " (Push) and ",
                              cfg_.finetune_reach_steps, " (Reach) per method; ", cfg_.record_episodes,
@@ -346,8 +346,7 @@ void Study<N, M>::report() {
       std::vector<double> speed_all(speed);
       for (double& x : speed_all) x = std::isfinite(x) ? x : 0.0;
       std::sort(speed_all.begin(), speed_all.end());
-      const double speed_median = S % 2 ? speed_all[std::size_t(S / 2)]
-                                        : 0.5 * (speed_all[std::size_t(S / 2 - 1)] + speed_all[std::size_t(S / 2)]);
+      const double speed_median = armxfer::detail::sorted_quantile(speed_all, 0.5);
       put("zero_shot_success", zs_succ);
       put("zero_shot_return", zs_ret);
       put("zero_shot_final_distance", zs_dist);
