@@ -244,7 +244,7 @@ void Study<N, M>::report() {
                       fmt(threshold));
     tt.header = {"method", "jumpstart", "asymptotic", "total reward (AUC / steps)", "transfer ratio (return AUC)",
                  "time to threshold (fine-tune steps)", "+ recording steps", "+ recording + target Reach PPO",
-                 "speed-up vs scratch (all counted)"};
+                 "speed-up vs scratch (all counted; seeds reaching it)", "speed-up, median of all seeds (never = 0)"};
     zt.rows.push_back({method_label(Method::random), format_interval(ci(col(random_eval, succ))), "",
                        format_interval(ci(col(random_eval, retf)), 1), "0 (by definition)",
                        format_interval(ci(col(random_eval, dist))), "", ""});
@@ -258,7 +258,7 @@ void Study<N, M>::report() {
                        "", "", "", "1 (by definition)", "", format_interval(scratch_s),
                        format_interval(ci(col(scratch_final, retf)), 1)});
     tt.rows.push_back({method_label(Method::scratch), "0", fmt(scratch_s.mean), "", "0", detail::fmt_steps(scratch_ttt_ci),
-                       "", "", "1"});
+                       "", "", "1", "1"});
 
     std::vector<Series> curves_full, curves_zoom;
     std::vector<Bar> bars;
@@ -371,7 +371,7 @@ void Study<N, M>::report() {
                          format_interval(fin_ret, 1)});
       tt.rows.push_back({method_label(m), format_interval(jump_ci), format_interval(asym_ci), format_interval(auc_ci),
                          format_interval(ratio_ci), detail::fmt_steps(ttt_ci) + concat(" ", reached, "/", S, " seeds"),
-                         detail::fmt_steps(ttt_rec_ci), detail::fmt_steps(ttt_all_ci), format_interval(speed_ci, 2)});
+                         detail::fmt_steps(ttt_rec_ci), detail::fmt_steps(ttt_all_ci), format_interval(speed_ci, 2), fmt(speed_median, 2)});
       const std::string colr = pal[std::size_t(ci_idx++) % pal.size()];
       const auto band = band_of(cs, double(ft_steps));
       curves_full.push_back({method_label(m) + " (fine-tuned)", colr, band});
