@@ -55,6 +55,15 @@ assert maps["kinematic"]["ee_error_mean"]["mean"] < 0.5 * maps["time"]["ee_error
 ua = s["unn_alignment"]
 assert ua["latent"]["after"]["mean"] < 0.5 * ua["latent"]["before"]["mean"], ua
 assert ua["total"]["after"]["mean"] < ua["total"]["before"]["mean"], ua
+# REPORT.md's transfer-metrics tables end each method's row with the summary's median speed-up.
+rep = open(d + "/REPORT.md").read().splitlines()
+for task in ("push", "reach"):
+    head = next(i for i, l in enumerate(rep) if l.startswith(f"**Target {task}: transfer metrics"))
+    end = next(i for i in range(head + 2, len(rep)) if not rep[i].startswith("|"))
+    rows = {l.split(" | ")[0].lstrip("| "): l.rstrip(" |").split(" | ")[-1] for l in rep[head + 2:end]}
+    for m, r in s["tasks"][task]["methods"].items():
+        med = r["speedup_vs_scratch_all_counted_median_all_seeds"]
+        assert med >= 0 and rows[r["label"]] == f"{med:.2f}", (task, m, rows.get(r["label"]), med)
 html = open(d + "/report.html").read()
 assert html.count("<figure class=\"armxfer-figure\"") >= 10 and "src=\"http" not in html
 print("quick study outputs OK")
