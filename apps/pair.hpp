@@ -68,8 +68,9 @@ int fit_mapping(const PairArgs& a) {
   const MappingErrors& v = rep.validation;
   JsonWriter w(2);
   w.begin_object().field("mapping", a.out.string()).field("align", a.align).field("pairs", double(pairs.size()))
-      .field("train_loss", rep.train_loss).field("seconds", rep.seconds).field("joint_pair_error", v.joint_pair_error)
-      .field("joint_cycle_error_dst", v.joint_cycle_error_dst).field("joint_cycle_error_src", v.joint_cycle_error_src)
+      .field("train_loss", rep.train_loss).field("seconds", rep.seconds).field("restart", rep.restart)
+      .field("restart_errors", rep.restart_errors).field("joint_pair_error", v.joint_pair_error)
+      .field("action_pair_error", v.action_pair_error).field("joint_cycle_error_dst", v.joint_cycle_error_dst).field("joint_cycle_error_src", v.joint_cycle_error_src)
       .field("action_cycle_error_src", v.action_cycle_error_src).field("action_cycle_error_dst", v.action_cycle_error_dst)
       .field("ee_error_mean", v.ee_error_mean).field("ee_error_max", v.ee_error_max)
       .field("ee_displacement_error_mean", v.ee_displacement_error_mean).end_object();

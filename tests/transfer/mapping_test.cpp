@@ -93,7 +93,8 @@ TEST_CASE("MappingConfig is reflected: defaults, text, overrides, validation nam
   const std::string text = to_text(c, "mapping");
   CHECK(text.find("mapping.w_kinematic=0\n") != std::string::npos);
   CHECK(text.find("mapping.conditioned_action=true\n") != std::string::npos);
-  CHECK(field_keys(c).size() == 13);
+  CHECK(field_keys(c).size() == 14);
+  CHECK(text.find("mapping.restarts=1\n") != std::string::npos);
   CHECK(text.find("mapping.kinematic_samples=0\n") != std::string::npos);
   set_field(c, "w_cycle", "0.5");
   CHECK(c.w_cycle == 0.5);
@@ -116,6 +117,11 @@ TEST_CASE("MappingConfig is reflected: defaults, text, overrides, validation nam
   bad.w_kinematic = 0;
   bad.kinematic_samples = 8;  // samples carry only the kinematic terms: with them off, a mistake
   CHECK_THROWS_WITH(bad.validate(), Catch::Contains("mapping.kinematic_samples") && Catch::Contains("w_kinematic is 0"));
+  bad = MappingConfig{};
+  bad.restarts = 0;
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("mapping.restarts") && Catch::Contains("0"));
+  bad.restarts = 65;
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("mapping.restarts") && Catch::Contains("65"));
 }
 
 TEST_CASE("Mapping fitted on ScriptedReach pairs: errors without and with the kinematic loss",
@@ -330,4 +336,38 @@ TEST_CASE("Mapping::fit checks its inputs and is deterministic", "[transfer][map
   cfg.seed = 1;
   b.fit(f.data, few, cfg);
   CHECK(a.parameters() != b.parameters());
+}
+
+TEST_CASE("Mapping::fit with restarts keeps the restart whose T_s does best on its held-out pairs", "[transfer][mapping]") {
+  const Recorded& f = recorded();
+  const IndexPairs few(f.dtw.begin(), f.dtw.begin() + 2000);
+  MappingConfig cfg;
+  cfg.seed = 3;
+  cfg.epochs = 3;
+  cfg.w_kinematic = 10;
+  cfg.kinematic_samples = 32;
+  Map23 one, four;
+  const MappingReport r1 = one.fit(f.data, few, cfg);
+  cfg.restarts = 4;
+  const MappingReport r4 = four.fit(f.data, few, cfg);
+  REQUIRE(r1.restart_errors.size() == 1);
+  REQUIRE(r4.restart_errors.size() == 4);
+  CHECK(r1.restart == 0);
+  CHECK(r1.restart_errors[0] == r1.validation.joint_pair_error);
+  // Restart 0 is the one-restart fit, bit for bit; the others start elsewhere.
+  CHECK(r4.restart_errors[0] == r1.restart_errors[0]);
+  for (std::size_t r = 1; r < 4; ++r) CHECK(r4.restart_errors[r] != r4.restart_errors[0]);
+  const auto kept = std::min_element(r4.restart_errors.begin(), r4.restart_errors.end());
+  CHECK(r4.restart == int(kept - r4.restart_errors.begin()));
+  // The mapping left behind is the kept restart's, measured on that restart's held-out pairs.
+  CHECK(r4.validation.joint_pair_error == *kept);
+  if (r4.restart == 0) {
+    CHECK(four.parameters() == one.parameters());
+  } else {
+    CHECK(four.parameters() != one.parameters());
+    CHECK(*kept < r1.validation.joint_pair_error);
+  }
+  CHECK(r4.loss_history.size() == std::size_t(cfg.epochs));
+  CHECK(four.config().restarts == 4);
+  CHECK(r4.train_pairs + r4.validation_pairs == Index(few.size()));
 }

@@ -120,6 +120,13 @@ struct MappingConfig {
   /// move the outputs of `T_s` and `T_s^-1` onto the end-effector constraint
   /// `FK_s(pi T_s(s')) / R_s = FK_d(pi s') / R_d`. 0 = the networks' outputs as they are.
   int refine_iterations = 0;
+  /// Independent fits, each from its own seed (train/validation split, initialisation, shuffling
+  /// and kinematic samples), of which `fit` keeps the one whose `T_s` has the lowest
+  /// `joint_pair_error` on its held-out pairs (`MappingReport::restart_errors`). A fit can land
+  /// where `T_s` matches the end effector through another joint configuration than the aligned
+  /// pairs' (held-out `joint_pair_error` ~0.9 instead of ~0.2), which a source policy then reads
+  /// as states it never visited. 1 = one fit, seeded as before restarts existed.
+  int restarts = 1;
   std::uint64_t seed = 0;            ///< Seed of initialisation, split and shuffling.
 
   /// Throws `std::invalid_argument` naming the first bad field (`mapping.<field>`) and its value.
@@ -143,13 +150,15 @@ struct MappingConfig {
     require_non_negative("mapping.max_grad_norm", max_grad_norm);
     require(refine_iterations >= 0 && refine_iterations <= 100, "mapping.refine_iterations", refine_iterations,
             "must be in [0, 100]");
+    require(restarts >= 1 && restarts <= 64, "mapping.restarts", restarts, "must be in [1, 64]");
   }
 };
 
 }  // namespace armxfer
 
 BOOST_HANA_ADAPT_STRUCT(armxfer::MappingConfig, epochs, batch_size, learning_rate, final_lr_fraction, w_pair, w_cycle,
-                        w_kinematic, kinematic_samples, conditioned_action, validation_fraction, max_grad_norm, refine_iterations, seed);
+                        w_kinematic, kinematic_samples, conditioned_action, validation_fraction, max_grad_norm, refine_iterations, restarts,
+                        seed);
 
 namespace armxfer {
 
@@ -176,12 +185,16 @@ struct MappingErrors {
 /// What `Mapping::fit` did and how well the result does on the held-out pairs.
 struct MappingReport {
   int epochs = 0;                 ///< Epochs run.
-  Index train_pairs = 0;          ///< Training pairs.
-  Index validation_pairs = 0;     ///< Held-out pairs.
-  Index steps = 0;                ///< Adam steps per network.
-  double train_loss = std::numeric_limits<double>::quiet_NaN();  ///< Mean loss over the last epoch's batches.
-  std::vector<double> loss_history;  ///< Mean training loss of every epoch.
-  double seconds = 0;             ///< Wall-clock training time.
+  Index train_pairs = 0;          ///< Training pairs (of the kept restart's split).
+  Index validation_pairs = 0;     ///< Held-out pairs (of the kept restart's split).
+  Index steps = 0;                ///< Adam steps per network (per restart).
+  double train_loss = std::numeric_limits<double>::quiet_NaN();  ///< Mean loss over the last epoch's batches (of the kept restart).
+  std::vector<double> loss_history;  ///< Mean training loss of every epoch (of the kept restart).
+  /// The held-out `joint_pair_error` of every restart (on its training pairs when none are held
+  /// out): the selection criterion of `MappingConfig::restarts`.
+  std::vector<double> restart_errors;
+  int restart = 0;                ///< The restart kept: the index of the smallest `restart_errors` (the first on ties).
+  double seconds = 0;             ///< Wall-clock training time, all restarts.
   MappingErrors validation;       ///< Errors on the held-out pairs (NaN when none are held out).
   MappingErrors train;            ///< Errors on the training pairs (at most `Mapping::max_measured_train_pairs` of them).
 };
@@ -398,7 +411,10 @@ class Mapping {
   /// `batch_size` pairs (the last partial batch of an epoch is dropped when there is a full
   /// one), Adam per network with a linearly decaying step size and per-network gradient-norm
   /// clipping. Each batch also gets `kinematic_samples` uniformly drawn columns (see this file's
-  /// description), from their own seeded stream. Throws `std::invalid_argument` for a bad config, no pairs, a pair index outside
+  /// description), from their own seeded stream. With `restarts` > 1 all of this is repeated
+  /// from seeds derived from `seed` (split included), and the restart whose `T_s` does best on
+  /// its held-out pairs is kept (`MappingReport::restart`).
+  /// Throws `std::invalid_argument` for a bad config, no pairs, a pair index outside
   /// `d`, or a dataset recorded with other link lengths than this mapping's arms; `NumericalError`
   /// when a loss becomes non-finite.
   MappingReport fit(const Dataset& d, const IndexPairs& pairs, const Config& config) {
@@ -409,68 +425,35 @@ class Mapping {
       require(p.src >= 0 && p.src < d.size() && p.dst >= 0 && p.dst < d.size(), "Mapping::fit: pair",
               concat(p.src, ",", p.dst), concat("indices must be in [0, ", d.size(), ")"));
     config_ = config;
-    initialize(config_.seed);
     const auto t0 = std::chrono::steady_clock::now();
-
-    // Split.
-    IndexPairs train, valid;
-    split_train_validation(d, pairs, config_.validation_fraction, config_.seed, train, valid);
-    Batch all;
-    gather(d, train, all);
-
     MappingReport rep;
+    IndexPairs train, valid;
+    ParamVector best;
+    for (int r = 0; r < config_.restarts; ++r) {
+      // Restart 0 draws from `seed` itself, so that one restart is the fit as it was before.
+      const std::uint64_t seed = r == 0 ? config_.seed : derive_seed(config_.seed, 100 + std::uint64_t(r));
+      IndexPairs tr, va;
+      split_train_validation(d, pairs, config_.validation_fraction, seed, tr, va);
+      Batch all;
+      gather(d, tr, all);
+      std::vector<double> history = train_from(seed, all);
+      const double error = measure_mapping(*this, d, va.empty() ? tr : va, src_, dst_).joint_pair_error;
+      if (!std::isfinite(error))
+        throw NumericalError(concat("Mapping::fit: non-finite held-out joint pair error ", error, " after restart ", r));
+      rep.restart_errors.push_back(error);
+      if (r == 0 || error < rep.restart_errors[std::size_t(rep.restart)]) {
+        rep.restart = r;
+        rep.loss_history = std::move(history);
+        rep.steps = std::max<Index>(1, all.size() / std::min<Index>(config_.batch_size, all.size())) * config_.epochs;
+        train = std::move(tr);
+        valid = std::move(va);
+        best = parameters();
+      }
+    }
+    set_parameters(best);
+    rep.epochs = config_.epochs;
     rep.train_pairs = static_cast<Index>(train.size());
     rep.validation_pairs = static_cast<Index>(valid.size());
-    const Index n = all.size();
-    const Index bs = std::min<Index>(config_.batch_size, n);
-    const Index per_epoch = std::max<Index>(1, n / bs);
-    const Index total = per_epoch * config_.epochs;
-    typename Adam<Scalar>::Config ac;
-    ac.lr = Scalar(config_.learning_rate);
-    Adam<Scalar> o0(JointNet::num_params, ac), o1(JointInverseNet::num_params, ac), o2(ActionNet::num_params, ac),
-        o3(ActionInverseNet::num_params, ac);
-    std::vector<Index> order(static_cast<std::size_t>(n));
-    for (Index i = 0; i < n; ++i) order[std::size_t(i)] = i;
-    Rng shuffle_rng(derive_seed(config_.seed, 2)), sample_rng(derive_seed(config_.seed, 3));
-    const Index ks = config_.kinematic_samples;
-    Batch batch;
-    batch.resize(bs + ks);
-    batch.pair_mask.tail(ks).setZero();
-    batch.action_mask.tail(ks).setOnes();
-    Index step = 0;
-    for (int epoch = 0; epoch < config_.epochs; ++epoch) {
-      for (Index i = n - 1; i > 0; --i) std::swap(order[std::size_t(i)], order[shuffle_rng.below(std::uint64_t(i + 1))]);
-      double sum = 0;
-      for (Index k = 0; k < per_epoch; ++k, ++step) {
-        for (Index c = 0; c < bs; ++c) {
-          const Index j = order[std::size_t(k * bs + c)];
-          batch.src_joints.col(c) = all.src_joints.col(j);
-          batch.dst_joints.col(c) = all.dst_joints.col(j);
-          batch.src_actions.col(c) = all.src_actions.col(j);
-          batch.dst_actions.col(c) = all.dst_actions.col(j);
-          batch.action_mask[c] = all.action_mask[j];
-        }
-        for (Index c = bs; c < bs + ks; ++c) {
-          for (int i = 0; i < src_dof; ++i) batch.src_joints(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
-          for (int i = 0; i < dst_dof; ++i) batch.dst_joints(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
-          for (int i = 0; i < src_dof; ++i) batch.src_actions(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
-          for (int i = 0; i < dst_dof; ++i) batch.dst_actions(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
-        }
-        const double loss = loss_and_gradient(batch);
-        if (!std::isfinite(loss))
-          throw NumericalError(concat("Mapping::fit: non-finite loss ", loss, " at epoch ", epoch, ", step ", step));
-        sum += loss;
-        const double frac = total > 1 ? double(step) / double(total - 1) : 0.0;
-        const Scalar lr = Scalar(config_.learning_rate * (1.0 - (1.0 - config_.final_lr_fraction) * frac));
-        apply(o0, ts_, lr);
-        apply(o1, tsi_, lr);
-        apply(o2, ta_, lr);
-        apply(o3, tai_, lr);
-      }
-      rep.loss_history.push_back(sum / double(per_epoch));
-    }
-    rep.epochs = config_.epochs;
-    rep.steps = step;
     rep.train_loss = rep.loss_history.back();
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rep.validation = measure_mapping(*this, d, valid, src_, dst_);
@@ -655,6 +638,62 @@ class Mapping {
   void apply(Adam<Scalar>& opt, Net& net, Scalar lr) {
     if (config_.max_grad_norm > 0) clip_grad_norm(net.grads(), config_.max_grad_norm);
     opt.step(net.params(), net.grads(), lr);
+  }
+
+  // One fit from networks initialised from `seed`: `epochs` passes of shuffled mini-batches of
+  // `all` (plus the kinematic samples), Adam per network; returns the mean loss of every epoch.
+  std::vector<double> train_from(std::uint64_t seed, const Batch& all) {
+    initialize(seed);
+    const Index n = all.size();
+    const Index bs = std::min<Index>(config_.batch_size, n);
+    const Index per_epoch = std::max<Index>(1, n / bs);
+    const Index total = per_epoch * config_.epochs;
+    typename Adam<Scalar>::Config ac;
+    ac.lr = Scalar(config_.learning_rate);
+    Adam<Scalar> o0(JointNet::num_params, ac), o1(JointInverseNet::num_params, ac), o2(ActionNet::num_params, ac),
+        o3(ActionInverseNet::num_params, ac);
+    std::vector<Index> order(static_cast<std::size_t>(n));
+    for (Index i = 0; i < n; ++i) order[std::size_t(i)] = i;
+    Rng shuffle_rng(derive_seed(seed, 2)), sample_rng(derive_seed(seed, 3));
+    const Index ks = config_.kinematic_samples;
+    Batch batch;
+    batch.resize(bs + ks);
+    batch.pair_mask.tail(ks).setZero();
+    batch.action_mask.tail(ks).setOnes();
+    std::vector<double> history;
+    Index step = 0;
+    for (int epoch = 0; epoch < config_.epochs; ++epoch) {
+      for (Index i = n - 1; i > 0; --i) std::swap(order[std::size_t(i)], order[shuffle_rng.below(std::uint64_t(i + 1))]);
+      double sum = 0;
+      for (Index k = 0; k < per_epoch; ++k, ++step) {
+        for (Index c = 0; c < bs; ++c) {
+          const Index j = order[std::size_t(k * bs + c)];
+          batch.src_joints.col(c) = all.src_joints.col(j);
+          batch.dst_joints.col(c) = all.dst_joints.col(j);
+          batch.src_actions.col(c) = all.src_actions.col(j);
+          batch.dst_actions.col(c) = all.dst_actions.col(j);
+          batch.action_mask[c] = all.action_mask[j];
+        }
+        for (Index c = bs; c < bs + ks; ++c) {
+          for (int i = 0; i < src_dof; ++i) batch.src_joints(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
+          for (int i = 0; i < dst_dof; ++i) batch.dst_joints(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
+          for (int i = 0; i < src_dof; ++i) batch.src_actions(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
+          for (int i = 0; i < dst_dof; ++i) batch.dst_actions(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
+        }
+        const double loss = loss_and_gradient(batch);
+        if (!std::isfinite(loss))
+          throw NumericalError(concat("Mapping::fit: non-finite loss ", loss, " at epoch ", epoch, ", step ", step));
+        sum += loss;
+        const double frac = total > 1 ? double(step) / double(total - 1) : 0.0;
+        const Scalar lr = Scalar(config_.learning_rate * (1.0 - (1.0 - config_.final_lr_fraction) * frac));
+        apply(o0, ts_, lr);
+        apply(o1, tsi_, lr);
+        apply(o2, ta_, lr);
+        apply(o3, tai_, lr);
+      }
+      history.push_back(sum / double(per_epoch));
+    }
+    return history;
   }
 
   void check_links(const Dataset& d) const {
