@@ -41,6 +41,7 @@ struct StudyConfig {
   std::uint64_t eval_seed = 12345;              ///< Base seed of every evaluation (same episodes for all methods).
   int record_episodes = 200;                    ///< Aligned Reach episodes recorded per seed.
   int mapping_epochs = 40;                      ///< Epochs of each mapping fit.
+  int mapping_restarts = 4;                     ///< mapping.restarts of every learned mapping: 4 fits from their own splits and initialisations, the one whose T_s fits its held-out pairs best kept (at 1, one kinematic fit in five leaves the Push transfer at 0.62 against 0.85-0.93: README).
   double kinematic_weight = 100.0;              ///< w_kinematic of the kinematic variant.
   int kinematic_samples = 1024;                 ///< mapping.kinematic_samples of the kinematic variant: uniformly drawn joints and actions per batch for its kinematic terms (0 = the aligned pairs only).
   int refine_iterations = 2;                    ///< Inference-time IK refinement of the kinematic variant.
@@ -76,6 +77,7 @@ struct StudyConfig {
     require(eval_episodes >= 1, "study.eval_episodes", eval_episodes, "must be >= 1");
     require(record_episodes >= 2, "study.record_episodes", record_episodes, "must be >= 2 (train/validation split)");
     require(mapping_epochs >= 1, "study.mapping_epochs", mapping_epochs, "must be >= 1");
+    require(mapping_restarts >= 1 && mapping_restarts <= 64, "study.mapping_restarts", mapping_restarts, "must be in [1, 64]");
     require_non_negative("study.kinematic_weight", kinematic_weight);
     require(kinematic_samples >= 0 && kinematic_samples <= 65536, "study.kinematic_samples", kinematic_samples,
             "must be in [0, 65536]");
@@ -99,6 +101,7 @@ struct StudyConfig {
     c.eval_episodes = 50;
     c.record_episodes = 60;
     c.mapping_epochs = 15;
+    c.mapping_restarts = 2;
     c.finetune_critic_warmup = 10;  // 10 x 4096 steps at quick_ppo()'s batch
     return c;
   }
@@ -119,7 +122,7 @@ struct StudyConfig {
 BOOST_HANA_ADAPT_STRUCT(armxfer::study::StudyConfig, seeds, first_seed, workers, reach_steps, record_reach_steps,
                         src_push_steps,
                         scratch_push_steps, finetune_push_steps, finetune_reach_steps, eval_points, eval_episodes,
-                        eval_seed, record_episodes, mapping_epochs, kinematic_weight, kinematic_samples, refine_iterations, freeze_source,
+                        eval_seed, record_episodes, mapping_epochs, mapping_restarts, kinematic_weight, kinematic_samples, refine_iterations, freeze_source,
                         finetune_learning_rate, finetune_critic_warmup, finetune_freeze_mapping);
 
 namespace armxfer::study {
@@ -251,6 +254,7 @@ class Study {
       require(b.steps >= batch, b.key, b.steps, concat("must be >= one PPO iteration (", batch, " steps)"));
     }
     mapping_.epochs = cfg_.mapping_epochs;
+    mapping_.restarts = cfg_.mapping_restarts;
     mapping_.validate();
     dir_ = a.out / a.name;
     stages_ = dir_ / "stages";
@@ -564,7 +568,8 @@ class Study {
           .field("joint_cycle_error_dst", v.joint_cycle_error_dst).field("joint_cycle_error_src", v.joint_cycle_error_src)
           .field("action_cycle_error_src", v.action_cycle_error_src).field("action_cycle_error_dst", v.action_cycle_error_dst)
           .field("ee_error_mean", v.ee_error_mean).field("ee_error_max", v.ee_error_max)
-          .field("ee_displacement_error_mean", v.ee_displacement_error_mean).end_object();
+          .field("ee_displacement_error_mean", v.ee_displacement_error_mean).field("restart", rep.restart)
+          .field("restart_errors", rep.restart_errors).end_object();
       w.save(dir / "mapping.json");
     });
   }

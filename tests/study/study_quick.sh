@@ -64,6 +64,15 @@ for task in ("push", "reach"):
     for m, r in s["tasks"][task]["methods"].items():
         med = r["speedup_vs_scratch_all_counted_median_all_seeds"]
         assert med >= 0 and rows[r["label"]] == f"{med:.2f}", (task, m, rows.get(r["label"]), med)
+# Every learned mapping is the best of study.mapping_restarts fits by held-out T_s joint error.
+import glob
+fits = sorted(glob.glob(d + "/stages/map-*/mapping.json"))
+assert len(fits) == 3 * c["study"]["seeds"] and c["study"]["mapping_restarts"] == 2, (fits, c["study"])
+for f in fits:
+    mj = json.load(open(f))
+    errs = mj["restart_errors"]
+    assert len(errs) == c["study"]["mapping_restarts"] and errs[0] != errs[1], (f, mj)
+    assert mj["restart"] == errs.index(min(errs)) and mj["joint_pair_error"] == min(errs), (f, mj)
 html = open(d + "/report.html").read()
 assert html.count("<figure class=\"armxfer-figure\"") >= 10 and "src=\"http" not in html
 print("quick study outputs OK")
