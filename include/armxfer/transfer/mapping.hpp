@@ -187,7 +187,7 @@ struct MappingReport {
   int epochs = 0;                 ///< Epochs run.
   Index train_pairs = 0;          ///< Training pairs (of the kept restart's split).
   Index validation_pairs = 0;     ///< Held-out pairs (of the kept restart's split).
-  Index steps = 0;                ///< Adam steps per network (per restart).
+  Index steps = 0;                ///< Adam steps per network (of the kept restart; each restart runs its own).
   double train_loss = std::numeric_limits<double>::quiet_NaN();  ///< Mean loss over the last epoch's batches (of the kept restart).
   std::vector<double> loss_history;  ///< Mean training loss of every epoch (of the kept restart).
   /// The held-out `joint_pair_error` of every restart (on its training pairs when none are held
