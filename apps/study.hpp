@@ -31,7 +31,7 @@ struct StudyConfig {
   std::uint64_t first_seed = 1;                 ///< Seeds are first_seed, first_seed + 1, ...
   int workers = 2;                              ///< Stages run in parallel (one thread each).
   std::int64_t reach_steps = 3'000'000;         ///< PPO on source Reach and on target Reach (the Reach scratch baseline).
-  std::int64_t record_reach_steps = 2'000'000;  ///< PPO on target Reach for the policy that records the aligned episodes, counted in time to threshold (equal to reach_steps: the Reach scratch baseline records). 2M: the kinematic mapping's fine-tuning is at the threshold on 4 of 5 seeds, seeds 1-5 and 6-10 alike, and its median speed-up clears 5x; at 3M (the baseline) it is 1.98x and 4.75x, the time and dtw mappings transferring better; at 1M two of five recording policies succeed on 14% and 51% of the episodes and the learned mappings lose (README).
+  std::int64_t record_reach_steps = 2'000'000;  ///< PPO on target Reach for the policy that records the aligned episodes, counted in time to threshold (equal to reach_steps: the Reach scratch baseline records). Measured with one fit per mapping (study.mapping_restarts=1): at 2M the kinematic mapping's fine-tuning is at the threshold on 4 of 5 seeds, seeds 1-5 and 6-10 alike, and its median speed-up clears 5x (6.67x, 7.12x; with 4 restarts 4.78x, 7.12x); at 3M (the baseline) it is 1.98x and 4.75x, the time and dtw mappings transferring better; at 1M two of five recording policies succeed on 14% and 51% of the episodes and the learned mappings lose (README).
   std::int64_t src_push_steps = 40'000'000;     ///< PPO on source Push (at 16M it succeeds on 0.79 of the episodes, at 40M on 0.93).
   std::int64_t scratch_push_steps = 32'000'000; ///< PPO from scratch on target Push (the baseline; at 24M two of five seeds were still climbing, at 32M all five are at their plateau).
   std::int64_t finetune_push_steps = 2'000'000; ///< Fine-tuning on target Push, per method.
@@ -41,7 +41,7 @@ struct StudyConfig {
   std::uint64_t eval_seed = 12345;              ///< Base seed of every evaluation (same episodes for all methods).
   int record_episodes = 200;                    ///< Aligned Reach episodes recorded per seed.
   int mapping_epochs = 40;                      ///< Epochs of each mapping fit.
-  int mapping_restarts = 4;                     ///< mapping.restarts of every learned mapping: 4 fits from their own splits and initialisations, the one whose T_s fits its held-out pairs best kept (at 1, one kinematic fit in five leaves the Push transfer at 0.62 against 0.85-0.93: README).
+  int mapping_restarts = 4;                     ///< mapping.restarts of every learned mapping: 4 fits from their own splits and initialisations, the one whose T_s fits its held-out pairs best kept (at 1, one kinematic fit in five on seeds 1-5 and on 6-10 leaves the Push transfer at 0.62 and 0.36 against 0.85-0.94: README).
   double kinematic_weight = 100.0;              ///< w_kinematic of the kinematic variant.
   int kinematic_samples = 1024;                 ///< mapping.kinematic_samples of the kinematic variant: uniformly drawn joints and actions per batch for its kinematic terms (0 = the aligned pairs only).
   int refine_iterations = 2;                    ///< Inference-time IK refinement of the kinematic variant.
