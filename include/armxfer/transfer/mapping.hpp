@@ -436,15 +436,20 @@ class Mapping {
       split_train_validation(d, pairs, config_.validation_fraction, seed, tr, va);
       Batch all;
       gather(d, tr, all);
-      std::vector<double> history = train_from(seed, all);
-      const double error = measure_mapping(*this, d, va.empty() ? tr : va, src_, dst_).joint_pair_error;
+      Index steps = 0;
+      std::vector<double> history = train_from(seed, all, steps);
+      const MappingErrors held = measure_mapping(*this, d, va.empty() ? tr : va, src_, dst_);
+      const double error = held.joint_pair_error;
       if (!std::isfinite(error))
         throw NumericalError(concat("Mapping::fit: non-finite held-out joint pair error ", error, " after restart ", r));
       rep.restart_errors.push_back(error);
       if (r == 0 || error < rep.restart_errors[std::size_t(rep.restart)]) {
         rep.restart = r;
         rep.loss_history = std::move(history);
-        rep.steps = std::max<Index>(1, all.size() / std::min<Index>(config_.batch_size, all.size())) * config_.epochs;
+        rep.steps = steps;
+        // Without held-out pairs the criterion was measured on the training pairs; the report's
+        // validation errors stay NaN then.
+        rep.validation = va.empty() ? MappingErrors{} : held;
         train = std::move(tr);
         valid = std::move(va);
         best = parameters();
@@ -456,7 +461,6 @@ class Mapping {
     rep.validation_pairs = static_cast<Index>(valid.size());
     rep.train_loss = rep.loss_history.back();
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    rep.validation = measure_mapping(*this, d, valid, src_, dst_);
     // Training errors on at most `max_measured_train_pairs` pairs (every k-th), to bound the cost.
     const std::size_t stride = (train.size() + max_measured_train_pairs - 1) / max_measured_train_pairs;
     IndexPairs sub;
@@ -641,8 +645,9 @@ class Mapping {
   }
 
   // One fit from networks initialised from `seed`: `epochs` passes of shuffled mini-batches of
-  // `all` (plus the kinematic samples), Adam per network; returns the mean loss of every epoch.
-  std::vector<double> train_from(std::uint64_t seed, const Batch& all) {
+  // `all` (plus the kinematic samples), Adam per network; returns the mean loss of every epoch
+  // and sets `steps` to the Adam steps taken per network.
+  std::vector<double> train_from(std::uint64_t seed, const Batch& all, Index& steps) {
     initialize(seed);
     const Index n = all.size();
     const Index bs = std::min<Index>(config_.batch_size, n);
@@ -693,6 +698,7 @@ class Mapping {
       }
       history.push_back(sum / double(per_epoch));
     }
+    steps = step;
     return history;
   }
 
