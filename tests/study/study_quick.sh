@@ -73,6 +73,10 @@ for f in fits:
     errs = mj["restart_errors"]
     assert len(errs) == c["study"]["mapping_restarts"] and errs[0] != errs[1], (f, mj)
     assert mj["restart"] == errs.index(min(errs)) and mj["joint_pair_error"] == min(errs), (f, mj)
+    # Only the kinematic variant's T_a is refined at inference (study.refine_action).
+    desc = json.load(open(f.rsplit("/", 1)[0] + "/stage.json"))["description"]
+    assert ("mapping.refine_action=true" in desc) == ("/map-kinematic-" in f), (f, desc)
+assert c["study"]["refine_action"] is True, c["study"]
 html = open(d + "/report.html").read()
 assert html.count("<figure class=\"armxfer-figure\"") >= 10 and "src=\"http" not in html
 print("quick study outputs OK")

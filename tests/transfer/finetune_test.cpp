@@ -83,6 +83,49 @@ TEST_CASE("TransferChainNet gradient through a learned mapping matches finite di
   }
 }
 
+TEST_CASE("TransferChainNet gradient through a learned mapping with refine_action matches finite differences",
+          "[transfer][finetune][gradient]") {
+  // The refinement E a0 + F mu is differentiated with E and F held at the refined T_s output, as
+  // the T_s refinement is: exact for the source policy's and T_a's parameters, which are what is
+  // checked here (T_s's block moves E and F too).
+  using MapD = Mapping<Arm2d, Arm3d, 8>;
+  MappingConfig cfg;
+  cfg.seed = 5;
+  cfg.refine_action = true;
+  using Chain = TransferChainNet<NetD, MapD>;
+  Chain chain(source_policy(1), MapD(Arm2d::uniform(), Arm3d::uniform(), cfg));
+  Rng rng(2);
+  const Eigen::MatrixXd X = random_obs(rng, 5, 7, 0.5);  // joints within +-pi/2: no joint at a limit
+  const Eigen::MatrixXd W = random_obs(rng, 3, 7, 1.0);
+  chain.zero_grad();
+  const Eigen::MatrixXd out = chain.forward(X);
+  chain.backward(W);
+  const Index np = NetD::num_params, nts = MapD::JointNet::num_params, nta = MapD::ActionNet::num_params;
+  const Eigen::VectorXd g = chain.grads();
+  const Eigen::VectorXd p0 = chain.params();
+  Eigen::VectorXd sub(np + nta), g_sub(np + nta);
+  sub << p0.head(np), p0.tail(nta);
+  g_sub << g.head(np), g.tail(nta);
+  Chain probe = chain;
+  auto loss = [&](const Eigen::VectorXd& p) {
+    Eigen::VectorXd full = p0;
+    full.head(np) = p.head(np);
+    full.tail(nta) = p.tail(nta);
+    probe.params() = full;
+    return probe.forward(X).cwiseProduct(W).sum();
+  };
+  const auto r = check_gradient(loss, sub, g_sub);
+  INFO("worst entry " << r.worst_index << " analytic " << r.worst_analytic << " numeric " << r.worst_numeric << " rel "
+                      << r.max_rel_error);
+  CHECK(r.passed(1e-5));
+  CHECK(g.segment(np, nts).norm() > 0);  // T_s still gets its (partial) gradient
+  // The refinement is on: the chain's output is not the plain network's.
+  MapD plain_map = chain.mapping();
+  plain_map.set_refine_action(false);
+  Chain plain(source_policy(1), plain_map);
+  CHECK((plain.forward(X) - out).norm() > 1e-3);
+}
+
 TEST_CASE("A frozen block's gradient is skipped, the others' are unchanged bit for bit", "[transfer][finetune]") {
   using MapD = Mapping<Arm2d, Arm3d, 8>;
   MappingConfig cfg;
@@ -164,6 +207,9 @@ TEST_CASE("TransferChainNet computes what Transferred::act computes (batched and
     return worst;
   };
   CHECK(compare(learned) < 1e-5);
+  Mapping<PlanarArm<2>, PlanarArm<3>> refined = learned;
+  refined.set_refine_action(true);
+  CHECK(compare(refined) < 1e-5);
   CHECK(compare(AnalyticMapping<PlanarArm<2>, PlanarArm<3>>()) < 1e-5);
   CHECK(compare(NaiveMapping<PlanarArm<2>, PlanarArm<3>>()) < 1e-6);
   auto ft = make_finetune_policy(policy, learned);

@@ -93,8 +93,9 @@ TEST_CASE("MappingConfig is reflected: defaults, text, overrides, validation nam
   const std::string text = to_text(c, "mapping");
   CHECK(text.find("mapping.w_kinematic=0\n") != std::string::npos);
   CHECK(text.find("mapping.conditioned_action=true\n") != std::string::npos);
-  CHECK(field_keys(c).size() == 14);
+  CHECK(field_keys(c).size() == 15);
   CHECK(text.find("mapping.restarts=1\n") != std::string::npos);
+  CHECK(text.find("mapping.refine_action=false\n") != std::string::npos);
   CHECK(text.find("mapping.kinematic_samples=0\n") != std::string::npos);
   set_field(c, "w_cycle", "0.5");
   CHECK(c.w_cycle == 0.5);
@@ -238,6 +239,91 @@ TEST_CASE("Mapping inference: batched equals single-sample, outputs are wrapped 
   const Eigen::Matrix<float, 2, Eigen::Dynamic> qr = m.map_joints_batch(q);
   for (Index b = 0; b < B; ++b) CHECK((qr.col(b) - m.map_joints(q.col(b))).norm() < 1e-5f);
   CHECK_THROWS_WITH(m.set_refine_iterations(-1), Catch::Contains("mapping.refine_iterations"));
+  m.set_refine_action(true);
+  const Eigen::Matrix<float, 3, Eigen::Dynamic> ar = m.map_action_batch(a, q);
+  double moved = 0;
+  for (Index b = 0; b < B; ++b) {
+    CHECK((ar.col(b) - m.map_action(a.col(b), q.col(b))).norm() < 1e-5f);
+    CHECK((ar.col(b) - m.map_action(a.col(b), q.col(b), m.map_joints(q.col(b)))).norm() < 1e-5f);
+    CHECK(ar.col(b).cwiseAbs().maxCoeff() <= 1.0f + 1e-6f);
+    moved = std::max(moved, double((ar.col(b) - ad.col(b)).norm()));
+  }
+  CHECK(moved > 1e-3);  // the refinement changed something
+}
+
+TEST_CASE("Mapping refine_action: T_a moves the end effector as the source action does, keeps the network's "
+          "null-space part, and locks joints at their limits",
+          "[transfer][mapping]") {
+  using Arm2d = PlanarArm<2, double>;
+  using Arm3d = PlanarArm<3, double>;
+  using MapD = Mapping<Arm2d, Arm3d, 16>;
+  MappingConfig cfg;
+  cfg.seed = 3;
+  MapD plain(Arm2d({0.6, 0.4}), Arm3d({0.5, 0.3, 0.4}), cfg);  // untrained: T_a far from right
+  MapD refined = plain;
+  refined.set_refine_action(true);
+  const Arm2d& src = plain.source();
+  const Arm3d& dst = plain.target();
+  const double pi = pi_v<double>;
+  Rng rng(11);
+  int checked = 0, locked = 0, unscaled_locked = 0;
+  double worst_disp = 0, worst_null = 0, worst_inverse = 0, plain_disp = 0;
+  for (int k = 0; k < 400; ++k) {
+    Vector<double, 3> q;
+    for (int i = 0; i < 3; ++i) q[i] = rng.uniform(-0.8, 0.8);
+    if (k % 4 == 0) q[k % 3] = (k % 8 == 0) ? 1.0 : -1.0;  // a joint at +pi or -pi
+    const Vector<double, 2> a(rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4));
+    const Vector<double, 2> qs = refined.map_joints(q);
+    const Eigen::Matrix<double, 2, 3> J = dst.jacobian(q * pi);
+    const Vector<double, 2> v = src.jacobian(qs * pi) * a / src.reach();  // target displacement, in reaches
+    const Vector<double, 3> a0 = plain.action_net().forward((Vector<double, 5>() << a, q).finished());
+    CHECK((plain.map_action(a, q) - clip_to_unit_box<double, 3>(a0)).norm() == 0.0);  // off: the network as it is
+    const auto r = refined.action_refinement(a, q, qs, a0);
+    const Vector<double, 3> pre = r.E * a0 + r.F * a;
+    const Vector<double, 3> out = refined.map_action(a, q);
+    CHECK((out - clip_to_unit_box<double, 3>(pre)).norm() < 1e-12);
+    // Never further out at a limit.
+    for (int i = 0; i < 3; ++i) {
+      if (q[i] >= 1.0) CHECK(out[i] <= 0.0);
+      if (q[i] <= -1.0) CHECK(out[i] >= 0.0);
+    }
+    Eigen::Matrix<double, 2, 3> Jl = J;
+    int nl = 0;
+    for (int i = 0; i < 3; ++i)
+      if (r.E.row(i).isZero(0) && r.F.row(i).isZero(0)) {
+        Jl.col(i).setZero();
+        ++nl;
+      }
+    locked += nl > 0;
+    // Away from singular poses (of the unlocked joints) and the box scaling, the displacement is exact.
+    Eigen::JacobiSVD<Eigen::Matrix<double, 2, 3>> svd(Jl / dst.reach());
+    if (svd.singularValues()[1] < 0.1 || pre.cwiseAbs().maxCoeff() > 1.0) continue;
+    ++checked;
+    unscaled_locked += nl > 0;
+    worst_disp = std::max(worst_disp, (J * out / dst.reach() - v).norm());
+    plain_disp = std::max(plain_disp, (J * clip_to_unit_box<double, 3>(a0) / dst.reach() - v).norm());
+    if (nl == 0) {
+      // The change is in the row space of J: the network's null-space component is kept.
+      const Vector<double, 3> n = Vector<double, 3>(J.row(0).transpose()).cross(Vector<double, 3>(J.row(1).transpose())).normalized();
+      worst_null = std::max(worst_null, std::abs(n.dot(out - a0)));
+    }
+    // T_a^-1 refined the same way, from target to source.
+    const Vector<double, 2> inv = refined.unmap_action(out, qs);
+    const Vector<double, 3> qd_back = refined.unmap_joints(qs);
+    Eigen::JacobiSVD<Eigen::Matrix<double, 2, 2>> svds(src.jacobian(qs * pi) / src.reach());
+    if (svds.singularValues()[1] > 0.1 && inv.cwiseAbs().maxCoeff() < 1.0)
+      worst_inverse = std::max(worst_inverse, (src.jacobian(qs * pi) * inv / src.reach() -
+                                               dst.jacobian(qd_back * pi) * out / dst.reach()).norm());
+  }
+  INFO("checked " << checked << " locked " << locked << " (" << unscaled_locked << " checked) displacement error "
+                  << worst_disp << " (network alone " << plain_disp << ") null-space change " << worst_null
+                  << " inverse " << worst_inverse);
+  CHECK(checked > 100);
+  CHECK(unscaled_locked > 10);
+  CHECK(worst_disp < 1e-9);
+  CHECK(plain_disp > 0.1);
+  CHECK(worst_null < 1e-9);
+  CHECK(worst_inverse < 1e-9);
 }
 
 TEST_CASE("map_observation maps the joint block and passes the task block (Reach and Push, both mappings)",

@@ -64,6 +64,7 @@ concept LearnedArmMapping = ArmMapping<Map> && requires(const Map& m) {
   m.action_net();
   { m.config().conditioned_action } -> std::convertible_to<bool>;
   { m.config().refine_iterations } -> std::convertible_to<int>;
+  { m.config().refine_action } -> std::convertible_to<bool>;
 };
 
 /// d clip_box(z) / dz applied to an upstream gradient `g` (vector-Jacobian product), where
@@ -117,9 +118,12 @@ struct ChainMappingNets<Map, true> {
 /// as a correction that the gradient treats as constant; fixed mappings: `map.map_joints`), the
 /// source observation `[s, task]` normalised by the source policy's frozen normaliser, `mu` = the
 /// source mean network on it, clamped to [-1, 1] as `GaussianPolicy::act` does, then `T_a(mu, q)`
-/// and `clip_to_unit_box`.
+/// (learned, with `refine_action`: the network output `a0` refined to `E a0 + F mu` by
+/// `Mapping::action_refinement` at `s`) and `clip_to_unit_box`.
 ///
-/// Backward: exact through the networks, the clamp and the box scaling. Through a fixed mapping's
+/// Backward: exact through the networks, the clamp and the box scaling; through the action
+/// refinement with its locked joints fixed, `E` and `F` taken as constants of `s` (as the
+/// refinement of `T_s` is). Through a fixed mapping's
 /// `T_a` (e.g. `AnalyticMapping`, piecewise smooth with joint-limit locking) the vector-Jacobian
 /// product uses central differences with step `fd_step` in the source action, computed in
 /// `backward` only (rollouts call `forward` alone).
@@ -239,6 +243,18 @@ class TransferChainNet {
       if (map_.config().conditioned_action) ta_in_.bottomRows(dst_dof) = q_;
       else ta_in_.bottomRows(dst_dof).setZero();
       pre_ = ta_.forward(ta_in_);
+      if (map_.config().refine_action) {
+        refine_E_.resize(dst_dof * dst_dof, B);
+        refine_F_.resize(dst_dof * src_dof, B);
+        for (Index b = 0; b < B; ++b) {
+          const Vector<Scalar, dst_dof> a0 = pre_.col(b);
+          const Vector<Scalar, src_dof> mu = mu_c_.col(b);
+          const auto r = map_.action_refinement(mu, Vector<Scalar, dst_dof>(q_.col(b)), Vector<Scalar, src_dof>(src_joints_.col(b)), a0);
+          Eigen::Map<Eigen::Matrix<Scalar, dst_dof, dst_dof>>(refine_E_.col(b).data()) = r.E;
+          Eigen::Map<Eigen::Matrix<Scalar, dst_dof, src_dof>>(refine_F_.col(b).data()) = r.F;
+          pre_.col(b) = r.E * a0 + r.F * mu;
+        }
+      }
     } else {
       for (Index b = 0; b < B; ++b) pre_.col(b) = fixed_action(Vector<Scalar, src_dof>(mu_c_.col(b)), b);
     }
@@ -255,6 +271,7 @@ class TransferChainNet {
     Vector<Scalar, PolicyNet::in_dim> o;
     if constexpr (learned) o.template head<src_dof>() = refine_one(wrap_joints<Scalar, src_dof>(ts_.forward(q)), q);
     else o.template head<src_dof>() = map_.map_joints(q);
+    const Vector<Scalar, src_dof> qs = o.template head<src_dof>();
     o.template tail<task_dim>() = x.template tail<task_dim>();
     if (normalize_) o = normalizer_.normalize(o);
     const Vector<Scalar, src_dof> mu = net_.forward(o).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
@@ -263,8 +280,12 @@ class TransferChainNet {
       Vector<Scalar, src_dof + dst_dof> in;
       in << mu, (map_.config().conditioned_action ? q : Vector<Scalar, dst_dof>(Vector<Scalar, dst_dof>::Zero()));
       a = ta_.forward(in);
+      if (map_.config().refine_action) {
+        const auto r = map_.action_refinement(mu, q, qs, a);
+        a = r.E * a + r.F * mu;
+      }
     } else {
-      a = fixed_action_at(mu, q, map_.map_joints(q));
+      a = fixed_action_at(mu, q, qs);
     }
     return clip_to_unit_box<Scalar, dst_dof>(a);
   }
@@ -282,7 +303,20 @@ class TransferChainNet {
                                                                    Vector<Scalar, dst_dof>(d_out.col(b)));
     d_mu_.resize(src_dof, B);
     if constexpr (learned) {
-      d_mu_ = detail::input_gradient(ta_, d_pre_, !freeze_mapping_).topRows(src_dof);
+      if (map_.config().refine_action) {
+        // Through E a0 + F mu with the locked joints fixed: d a0 = E^T d_pre, and F^T d_pre
+        // reaches mu directly.
+        d_a0_.resize(dst_dof, B);
+        for (Index b = 0; b < B; ++b)
+          d_a0_.col(b) = Eigen::Map<const Eigen::Matrix<Scalar, dst_dof, dst_dof>>(refine_E_.col(b).data()).transpose() *
+                         d_pre_.col(b);
+        d_mu_ = detail::input_gradient(ta_, d_a0_, !freeze_mapping_).topRows(src_dof);
+        for (Index b = 0; b < B; ++b)
+          d_mu_.col(b) += Eigen::Map<const Eigen::Matrix<Scalar, dst_dof, src_dof>>(refine_F_.col(b).data()).transpose() *
+                          d_pre_.col(b);
+      } else {
+        d_mu_ = detail::input_gradient(ta_, d_pre_, !freeze_mapping_).topRows(src_dof);
+      }
     } else {
       for (Index b = 0; b < B; ++b) d_mu_.col(b) = fixed_action_vjp(b, Vector<Scalar, dst_dof>(d_pre_.col(b)));
     }
@@ -378,7 +412,10 @@ class TransferChainNet {
   bool freeze_policy_ = false;
   bool freeze_mapping_ = false;
   // Workspace of the last batched forward.
-  Eigen::Matrix<Scalar, dst_dof, Eigen::Dynamic> q_, pre_, d_pre_;
+  Eigen::Matrix<Scalar, dst_dof, Eigen::Dynamic> q_, pre_, d_pre_, d_a0_;
+  // Learned mapping with refine_action: each column's E and F (column-major), for backward.
+  Eigen::Matrix<Scalar, dst_dof * dst_dof, Eigen::Dynamic> refine_E_;
+  Eigen::Matrix<Scalar, dst_dof * src_dof, Eigen::Dynamic> refine_F_;
   Eigen::Matrix<Scalar, PolicyNet::in_dim, Eigen::Dynamic> src_obs_, src_in_, clip_mask_;
   Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic> src_joints_, mu_, mu_c_, d_mu_;
   Eigen::Matrix<Scalar, src_dof + dst_dof, Eigen::Dynamic> ta_in_;

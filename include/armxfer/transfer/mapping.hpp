@@ -99,6 +99,30 @@ Eigen::Matrix<typename Arm::scalar_type, 2, Arm::dof> jacobian_action_derivative
   return D;
 }
 
+/// The damped pseudo-inverse `J^T (J J^T + lambda^2 I)^-1` (K x 2) of a planar arm's Jacobian `J`
+/// (2 x K) for an arm of reach `R`, with `AnalyticMapping`'s damping rule: `lambda` is 0 while the
+/// smallest singular value `w` of `J / R` is at least `threshold`, and `lambda^2 = (1 - (w /
+/// threshold)^2) (damping R)^2` below it. Zero when `J J^T + lambda^2 I` is singular (e.g. `J` = 0).
+template <class S, int K>
+Eigen::Matrix<S, K, 2> damped_pseudo_inverse(const Eigen::Matrix<S, 2, K>& J, S R, S threshold = S(0.05),
+                                             S damping = S(0.05)) {
+  const Eigen::Matrix<S, 2, 2> A = J * J.transpose();
+  const S half_tr = S(0.5) * (A(0, 0) + A(1, 1));
+  const S h = S(0.5) * (A(0, 0) - A(1, 1));
+  const S w = std::sqrt(std::max(S(0), half_tr - std::sqrt(h * h + A(0, 1) * A(0, 1)))) / R;
+  S lambda2 = 0;
+  if (w < threshold) {
+    const S f = w / threshold;
+    lambda2 = (S(1) - f * f) * damping * damping * R * R;
+  }
+  const S a00 = A(0, 0) + lambda2, a11 = A(1, 1) + lambda2, a01 = A(0, 1);
+  const S det = a00 * a11 - a01 * a01;
+  if (!(det > std::numeric_limits<S>::min() * S(1e6))) return Eigen::Matrix<S, K, 2>::Zero();
+  Eigen::Matrix<S, 2, 2> inv;
+  inv << a11 / det, -a01 / det, -a01 / det, a00 / det;
+  return J.transpose() * inv;
+}
+
 }  // namespace detail
 
 /// Training settings of `Mapping::fit` (reflected: `to_text`, `to_json`, `set_field`).
@@ -120,6 +144,17 @@ struct MappingConfig {
   /// move the outputs of `T_s` and `T_s^-1` onto the end-effector constraint
   /// `FK_s(pi T_s(s')) / R_s = FK_d(pi s') / R_d`. 0 = the networks' outputs as they are.
   int refine_iterations = 0;
+  /// Inference only: corrects the outputs of `T_a` and `T_a^-1` so that the action moves its arm's
+  /// end effector as the other arm's action moves the other's (in units of the reach, to first
+  /// order): `T_a(a, s') = a0 + J_d^+ (v - J_d a0)` before the box scaling, with `a0` the network
+  /// output, `J_d = J_d(pi s')`, `v = (R_d / R_s) J_s(pi T_s(s')) a` and `J_d^+` the damped
+  /// pseudo-inverse of `AnalyticMapping` (at its default thresholds); a joint at its limit that
+  /// the result would push further out is locked (set to 0, its Jacobian column removed) and the
+  /// rest re-solved, as the environment would clamp it. The network's output keeps its part in
+  /// the null space of `J_d`: how a redundant arm spreads the motion over its joints. `T_a^-1` is
+  /// the same with the arms swapped. See `Mapping::action_refinement`. false = the networks'
+  /// outputs as they are.
+  bool refine_action = false;
   /// Independent fits, each from its own seed (train/validation split, initialisation, shuffling
   /// and kinematic samples), of which `fit` keeps the one whose `T_s` has the lowest
   /// `joint_pair_error` on its held-out pairs (`MappingReport::restart_errors`). A fit can land
@@ -157,7 +192,7 @@ struct MappingConfig {
 }  // namespace armxfer
 
 BOOST_HANA_ADAPT_STRUCT(armxfer::MappingConfig, epochs, batch_size, learning_rate, final_lr_fraction, w_pair, w_cycle,
-                        w_kinematic, kinematic_samples, conditioned_action, validation_fraction, max_grad_norm, refine_iterations, restarts,
+                        w_kinematic, kinematic_samples, conditioned_action, validation_fraction, max_grad_norm, refine_iterations, refine_action, restarts,
                         seed);
 
 namespace armxfer {
@@ -359,17 +394,49 @@ class Mapping {
     return refine(src_, dst_, q_src, wrap_joints(tsi_.forward(q_src)));
   }
   /// `T_a`: target action for source action `a_src` at target joints `q_dst`, scaled into [-1, 1]
-  /// keeping its direction.
+  /// keeping its direction (with `refine_action`, refined at the source joints `map_joints(q_dst)`).
   [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst) const {
-    Vector<Scalar, src_dof + dst_dof> x;
-    x << a_src, (config_.conditioned_action ? q_dst : DstJoints(DstJoints::Zero()));
-    return clip_to_unit_box<Scalar, dst_dof>(ta_.forward(x));
+    if (config_.refine_action) return map_action(a_src, q_dst, map_joints(q_dst));
+    return clip_to_unit_box<Scalar, dst_dof>(action_output(a_src, q_dst));
   }
-  /// `T_a^-1`: source action for target action `a_dst` at source joints `q_src`, scaled into [-1, 1].
+  /// `T_a` with the source joints `q_src = map_joints(q_dst)` already known (saves the `T_s` that
+  /// `refine_action` needs; `q_src` is not read without it).
+  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src) const {
+    const DstAction a0 = action_output(a_src, q_dst);
+    if (!config_.refine_action) return clip_to_unit_box<Scalar, dst_dof>(a0);
+    const auto r = action_refinement(a_src, q_dst, q_src, a0);
+    return clip_to_unit_box<Scalar, dst_dof>(DstAction(r.E * a0 + r.F * a_src));
+  }
+  /// `T_a^-1`: source action for target action `a_dst` at source joints `q_src`, scaled into [-1, 1]
+  /// (with `refine_action`, refined at the target joints `unmap_joints(q_src)`).
   [[nodiscard]] SrcAction unmap_action(const DstAction& a_dst, const SrcJoints& q_src) const {
     Vector<Scalar, dst_dof + src_dof> x;
     x << a_dst, (config_.conditioned_action ? q_src : SrcJoints(SrcJoints::Zero()));
-    return clip_to_unit_box<Scalar, src_dof>(tai_.forward(x));
+    const SrcAction a0 = tai_.forward(x);
+    if (!config_.refine_action) return clip_to_unit_box<Scalar, src_dof>(a0);
+    const auto [E, F] = refinement(dst_, src_, a_dst, unmap_joints(q_src), q_src, a0);
+    return clip_to_unit_box<Scalar, src_dof>(SrcAction(E * a0 + F * a_dst));
+  }
+
+  /// `MappingConfig::refine_action` at one state, as the linear map it is once the locked joints
+  /// are known: the refined `T_a` output (before the box scaling) for source action `a_src` is
+  /// `E a0 + F a_src`, where `a0` is the `T_a` network's output at target joints `q_dst` and
+  /// `q_src` the source joints (normalised) at which the source action is read. With `D` the
+  /// identity without the locked joints' rows, `J` the target Jacobian without their columns
+  /// and `J^+` its damped pseudo-inverse: `E = D - J^+ J`, `F = (R_d / R_s) J^+ J_s(pi q_src)`.
+  /// The locked joints depend on `a0` and `a_src`; the result holds for them (a fine-tuning
+  /// chain differentiates through it with the locked set fixed). Computed whatever
+  /// `config().refine_action` says.
+  struct ActionRefinement {
+    Eigen::Matrix<Scalar, dst_dof, dst_dof> E;  ///< d(refined action) / d a0.
+    Eigen::Matrix<Scalar, dst_dof, src_dof> F;  ///< d(refined action) / d a_src.
+  };
+  /// The `ActionRefinement` at target joints `q_dst`, source joints `q_src`, for source action
+  /// `a_src` and `T_a` network output `a0`.
+  [[nodiscard]] ActionRefinement action_refinement(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src,
+                                                   const DstAction& a0) const {
+    const auto [E, F] = refinement(src_, dst_, a_src, q_src, q_dst, a0);
+    return {E, F};
   }
 
   /// `T_s` on a batch (M x B -> N x B), one matrix product per layer; the result is valid until
@@ -394,6 +461,12 @@ class Mapping {
     else input_a_.bottomRows(dst_dof).setZero();
     Eigen::Matrix<Scalar, dst_dof, Eigen::Dynamic> out = ta_.forward(input_a_);
     for (Index b = 0; b < out.cols(); ++b) {
+      if (config_.refine_action) {
+        const DstAction a0 = out.col(b);
+        const DstJoints q = q_dst.col(b);
+        const auto r = action_refinement(SrcAction(a_src.col(b)), q, map_joints(q), a0);
+        out.col(b) = r.E * a0 + r.F * a_src.col(b);
+      }
       const Scalar m = out.col(b).cwiseAbs().maxCoeff();
       if (m > Scalar(1)) out.col(b) /= m;
     }
@@ -596,6 +669,8 @@ class Mapping {
     c.validate();
     config_ = c;
   }
+  /// Changes `config().refine_action` (inference only; see `MappingConfig`).
+  void set_refine_action(bool refine) noexcept { config_.refine_action = refine; }
   /// The source arm.
   [[nodiscard]] const SrcArm& source() const noexcept { return src_; }
   /// The target arm.
@@ -621,6 +696,49 @@ class Mapping {
     opt.max_iterations = config_.refine_iterations;
     opt.tolerance = 1e-7;
     return wrap_joints(Vector<Scalar, To::dof>(to.inverse_kinematics_from(p, guess * pi_v<Scalar>, opt).q / pi_v<Scalar>));
+  }
+
+  // The `T_a` network's output (before the box scaling).
+  DstAction action_output(const SrcAction& a_src, const DstJoints& q_dst) const {
+    Vector<Scalar, src_dof + dst_dof> x;
+    x << a_src, (config_.conditioned_action ? q_dst : DstJoints(DstJoints::Zero()));
+    return ta_.forward(x);
+  }
+
+  // `refine_action` from arm `from` (action `a` at normalised joints `q_from_n`) to arm `to`
+  // (network output `a0` at `q_to_n`): (E, F) with the refined action E a0 + F a, joints at a
+  // limit that it pushes further out locked one pass at a time (at most K passes).
+  template <class From, class To>
+  std::pair<Eigen::Matrix<Scalar, To::dof, To::dof>, Eigen::Matrix<Scalar, To::dof, From::dof>> refinement(
+      const From& from, const To& to, const Vector<Scalar, From::dof>& a, const Vector<Scalar, From::dof>& q_from_n,
+      const Vector<Scalar, To::dof>& q_to_n, const Vector<Scalar, To::dof>& a0) const {
+    constexpr int K = To::dof;
+    constexpr Scalar limit_margin = Scalar(1e-4);  // rad, as AnalyticMapping's
+    const typename To::Configuration q_to = q_to_n * pi_v<Scalar>;
+    const Eigen::Matrix<Scalar, 2, From::dof> Jf = from.jacobian(q_from_n * pi_v<Scalar>) * (to.reach() / from.reach());
+    typename To::Jacobian J = to.jacobian(q_to);
+    Vector<Scalar, K> keep = Vector<Scalar, K>::Ones();
+    Eigen::Matrix<Scalar, K, K> E;
+    Eigen::Matrix<Scalar, K, From::dof> F;
+    for (int pass = 0; pass <= K; ++pass) {
+      const Eigen::Matrix<Scalar, K, 2> P = detail::damped_pseudo_inverse<Scalar, K>(J, to.reach());
+      E = keep.asDiagonal();
+      E -= P * J;
+      F = P * Jf;
+      const Vector<Scalar, K> out = E * a0 + F * a;
+      bool locked = false;
+      for (int i = 0; i < K; ++i) {
+        if (keep[i] == Scalar(0)) continue;
+        if ((q_to[i] >= To::q_max - limit_margin && out[i] > Scalar(0)) ||
+            (q_to[i] <= To::q_min + limit_margin && out[i] < Scalar(0))) {
+          keep[i] = 0;
+          J.col(i).setZero();
+          locked = true;
+        }
+      }
+      if (!locked) break;
+    }
+    return {E, F};
   }
 
   // `x` with every entry wrapped to [-1, 1): an angle difference in normalised units.
