@@ -98,7 +98,8 @@ void Study<N, M>::report() {
                    "-joint arm is many-to-one when M > N, so the target->source->target cycle cannot be the identity; "
                    "both directions are reported. Kinematic variant: w_kinematic = ", cfg_.kinematic_weight, ", ",
                    cfg_.kinematic_samples, " uniformly drawn joint and action samples per batch for the kinematic terms",
-                   ", T_a conditioned on the target joints, ", cfg_.refine_iterations, " IK refinement iterations at inference.");
+                   ", T_a conditioned on the target joints, ", cfg_.refine_iterations, " IK refinement iterations at inference",
+                   cfg_.refine_action ? ", T_a refined to the source action's end-effector displacement at inference." : ".");
   maps_sec.tables.push_back(mt);
   {
     Table ut;
