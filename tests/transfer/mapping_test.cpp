@@ -252,7 +252,7 @@ TEST_CASE("Mapping inference: batched equals single-sample, outputs are wrapped 
 }
 
 TEST_CASE("Mapping refine_action: T_a moves the end effector as the source action does, keeps the network's "
-          "null-space part, and locks joints at their limits",
+          "null-space part where it fits the box, moves it least to fit, and locks joints at their limits",
           "[transfer][mapping]") {
   using Arm2d = PlanarArm<2, double>;
   using Arm3d = PlanarArm<3, double>;
@@ -266,20 +266,25 @@ TEST_CASE("Mapping refine_action: T_a moves the end effector as the source actio
   const Arm3d& dst = plain.target();
   const double pi = pi_v<double>;
   Rng rng(11);
-  int checked = 0, locked = 0, unscaled_locked = 0;
-  double worst_disp = 0, worst_null = 0, worst_inverse = 0, plain_disp = 0;
-  for (int k = 0; k < 400; ++k) {
+  int checked = 0, locked = 0, unscaled_locked = 0, kept = 0, shifted = 0, min_max = 0;
+  double worst_disp = 0, worst_null = 0, worst_inverse = 0, plain_disp = 0, worst_shift_excess = 0, worst_min_max = 0;
+  for (int k = 0; k < 1600; ++k) {
     Vector<double, 3> q;
     for (int i = 0; i < 3; ++i) q[i] = rng.uniform(-0.8, 0.8);
     if (k % 4 == 0) q[k % 3] = (k % 8 == 0) ? 1.0 : -1.0;  // a joint at +pi or -pi
-    const Vector<double, 2> a(rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4));
+    // Small actions, and actions at the box's corners (which the 3-link arm often cannot follow
+    // within its own box).
+    const double scale = k % 2 == 0 ? 0.4 : 1.0;
+    Vector<double, 2> a(rng.uniform(-scale, scale), rng.uniform(-scale, scale));
+    if (k % 2 == 1) a = a.array().sign().matrix();
     const Vector<double, 2> qs = refined.map_joints(q);
     const Eigen::Matrix<double, 2, 3> J = dst.jacobian(q * pi);
     const Vector<double, 2> v = src.jacobian(qs * pi) * a / src.reach();  // target displacement, in reaches
     const Vector<double, 3> a0 = plain.action_net().forward((Vector<double, 5>() << a, q).finished());
     CHECK((plain.map_action(a, q) - clip_to_unit_box<double, 3>(a0)).norm() == 0.0);  // off: the network as it is
     const auto r = refined.action_refinement(a, q, qs, a0);
-    const Vector<double, 3> pre = r.E * a0 + r.F * a;
+    const Vector<double, 3> pre = r.apply(a0, a);
+    CHECK((pre - (r.E * a0 + r.F * a + r.c)).norm() == 0.0);
     const Vector<double, 3> out = refined.map_action(a, q);
     CHECK((out - clip_to_unit_box<double, 3>(pre)).norm() < 1e-12);
     // Never further out at a limit.
@@ -295,17 +300,46 @@ TEST_CASE("Mapping refine_action: T_a moves the end effector as the source actio
         ++nl;
       }
     locked += nl > 0;
-    // Away from singular poses (of the unlocked joints) and the box scaling, the displacement is exact.
+    // Away from singular poses (of the unlocked joints) the refined action moves the end effector
+    // exactly as the source action does, before the box scaling.
     Eigen::JacobiSVD<Eigen::Matrix<double, 2, 3>> svd(Jl / dst.reach());
-    if (svd.singularValues()[1] < 0.1 || pre.cwiseAbs().maxCoeff() > 1.0) continue;
+    if (svd.singularValues()[1] < 0.1) continue;
     ++checked;
-    unscaled_locked += nl > 0;
-    worst_disp = std::max(worst_disp, (J * out / dst.reach() - v).norm());
-    plain_disp = std::max(plain_disp, (J * clip_to_unit_box<double, 3>(a0) / dst.reach() - v).norm());
-    if (nl == 0) {
-      // The change is in the row space of J: the network's null-space component is kept.
-      const Vector<double, 3> n = Vector<double, 3>(J.row(0).transpose()).cross(Vector<double, 3>(J.row(1).transpose())).normalized();
+    worst_disp = std::max(worst_disp, (J * pre / dst.reach() - v).norm());
+    if (pre.cwiseAbs().maxCoeff() <= 1.0) {
+      unscaled_locked += nl > 0;
+      plain_disp = std::max(plain_disp, (J * clip_to_unit_box<double, 3>(a0) / dst.reach() - v).norm());
+    }
+    if (nl > 0) continue;
+    // No joint locked: the pseudo-inverse correction p of a0 keeps a0's null-space part, and the
+    // refinement then moves along the null vector n only as far as the box needs.
+    const Vector<double, 3> n = Vector<double, 3>(J.row(0).transpose()).cross(Vector<double, 3>(J.row(1).transpose())).normalized();
+    const Eigen::Matrix<double, 3, 2> P = detail::damped_pseudo_inverse<double, 3>(J, dst.reach());
+    const Vector<double, 3> p = a0 + P * (v * dst.reach() - J * a0);
+    CHECK(std::abs(std::abs(n.dot(pre - p)) - (pre - p).norm()) < 1e-9);  // pre - p is along n
+    const auto box = [&](double t) {
+      double m = (p + t * n).cwiseAbs().maxCoeff();
+      for (int i = 0; i < 3; ++i)  // a joint at a limit must not move outwards
+        if ((q[i] >= 1.0 && (p + t * n)[i] > 1e-12) || (q[i] <= -1.0 && (p + t * n)[i] < -1e-12)) m = 1e9;
+      return m;
+    };
+    double best = box(0), t_fit = 1e9;
+    for (double t = -4; t <= 4; t += 1e-4) {
+      const double m = box(t);
+      best = std::min(best, m);
+      if (m <= 1.0 && std::abs(t) < std::abs(t_fit)) t_fit = t;
+    }
+    const double t_pre = n.dot(pre - p);
+    if (p.cwiseAbs().maxCoeff() <= 1.0) {
+      ++kept;  // in the box already: a0's null-space part as it was
       worst_null = std::max(worst_null, std::abs(n.dot(out - a0)));
+    } else if (best < 1.0 - 1e-3) {
+      ++shifted;  // fits after a step along n: the shortest such step, and no scaling
+      CHECK(pre.cwiseAbs().maxCoeff() <= 1.0 + 1e-9);
+      worst_shift_excess = std::max(worst_shift_excess, std::abs(t_pre) - std::abs(t_fit));
+    } else if (best > 1.0 + 1e-3) {
+      ++min_max;  // nothing fits: the largest entry as small as it gets on the line
+      worst_min_max = std::max(worst_min_max, pre.cwiseAbs().maxCoeff() - best);
     }
     // T_a^-1 refined the same way, from target to source.
     const Vector<double, 2> inv = refined.unmap_action(out, qs);
@@ -315,14 +349,20 @@ TEST_CASE("Mapping refine_action: T_a moves the end effector as the source actio
       worst_inverse = std::max(worst_inverse, (src.jacobian(qs * pi) * inv / src.reach() -
                                                dst.jacobian(qd_back * pi) * out / dst.reach()).norm());
   }
-  INFO("checked " << checked << " locked " << locked << " (" << unscaled_locked << " checked) displacement error "
-                  << worst_disp << " (network alone " << plain_disp << ") null-space change " << worst_null
-                  << " inverse " << worst_inverse);
-  CHECK(checked > 100);
-  CHECK(unscaled_locked > 10);
+  INFO("checked " << checked << " locked " << locked << " (" << unscaled_locked << " in the box) displacement error "
+                  << worst_disp << " (network alone " << plain_disp << ") null-space change " << worst_null << " kept "
+                  << kept << " shifted " << shifted << " (excess step " << worst_shift_excess << ") min-max " << min_max
+                  << " (excess " << worst_min_max << ") inverse " << worst_inverse);
+  CHECK(checked > 400);
+  CHECK(unscaled_locked > 20);
+  CHECK(kept > 100);
+  CHECK(shifted > 10);
+  CHECK(min_max > 100);
   CHECK(worst_disp < 1e-9);
   CHECK(plain_disp > 0.1);
   CHECK(worst_null < 1e-9);
+  CHECK(worst_shift_excess < 1e-3);  // the grid's resolution
+  CHECK(worst_min_max < 1e-9);       // never worse than the best point of the grid
   CHECK(worst_inverse < 1e-9);
 }
 

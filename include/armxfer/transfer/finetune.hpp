@@ -118,11 +118,12 @@ struct ChainMappingNets<Map, true> {
 /// as a correction that the gradient treats as constant; fixed mappings: `map.map_joints`), the
 /// source observation `[s, task]` normalised by the source policy's frozen normaliser, `mu` = the
 /// source mean network on it, clamped to [-1, 1] as `GaussianPolicy::act` does, then `T_a(mu, q)`
-/// (learned, with `refine_action`: the network output `a0` refined to `E a0 + F mu` by
+/// (learned, with `refine_action`: the network output `a0` refined to `E a0 + F mu + c` by
 /// `Mapping::action_refinement` at `s`) and `clip_to_unit_box`.
 ///
 /// Backward: exact through the networks, the clamp and the box scaling; through the action
-/// refinement with its locked joints fixed, `E` and `F` taken as constants of `s` (as the
+/// refinement with its active set (locked joints, the null-space step's bounds) fixed, `E`, `F`
+/// and `c` taken as constants of `s` (as the
 /// refinement of `T_s` is). Through a fixed mapping's
 /// `T_a` (e.g. `AnalyticMapping`, piecewise smooth with joint-limit locking) the vector-Jacobian
 /// product uses central differences with step `fd_step` in the source action, computed in
@@ -252,7 +253,7 @@ class TransferChainNet {
           const auto r = map_.action_refinement(mu, Vector<Scalar, dst_dof>(q_.col(b)), Vector<Scalar, src_dof>(src_joints_.col(b)), a0);
           Eigen::Map<Eigen::Matrix<Scalar, dst_dof, dst_dof>>(refine_E_.col(b).data()) = r.E;
           Eigen::Map<Eigen::Matrix<Scalar, dst_dof, src_dof>>(refine_F_.col(b).data()) = r.F;
-          pre_.col(b) = r.E * a0 + r.F * mu;
+          pre_.col(b) = r.apply(a0, mu);
         }
       }
     } else {
@@ -282,7 +283,7 @@ class TransferChainNet {
       a = ta_.forward(in);
       if (map_.config().refine_action) {
         const auto r = map_.action_refinement(mu, q, qs, a);
-        a = r.E * a + r.F * mu;
+        a = r.apply(a, mu);
       }
     } else {
       a = fixed_action_at(mu, q, qs);
@@ -304,7 +305,7 @@ class TransferChainNet {
     d_mu_.resize(src_dof, B);
     if constexpr (learned) {
       if (map_.config().refine_action) {
-        // Through E a0 + F mu with the locked joints fixed: d a0 = E^T d_pre, and F^T d_pre
+        // Through E a0 + F mu + c with the active set fixed: d a0 = E^T d_pre, and F^T d_pre
         // reaches mu directly.
         d_a0_.resize(dst_dof, B);
         for (Index b = 0; b < B; ++b)

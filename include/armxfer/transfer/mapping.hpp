@@ -55,6 +55,7 @@
 #include <boost/hana/adapt_struct.hpp>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -123,6 +124,147 @@ Eigen::Matrix<S, K, 2> damped_pseudo_inverse(const Eigen::Matrix<S, 2, K>& J, S 
   return J.transpose() * inv;
 }
 
+/// `MappingConfig::refine_action` at one state as the affine map it is once its active set (the
+/// locked joints, the bounds that fix the null-space step) is known: the refined action (before
+/// the box scaling) for the other arm's action `a` (N) and the network output `a0` (K) is
+/// `E a0 + F a + c`.
+template <class S, int K, int N>
+struct ActionRefinementOf {
+  Eigen::Matrix<S, K, K> E;  ///< d(refined action) / d a0.
+  Eigen::Matrix<S, K, N> F;  ///< d(refined action) / d a.
+  Vector<S, K> c;            ///< The constant part (non-zero when the null-space step stops at a box bound).
+  /// `E a0 + F a + c`.
+  [[nodiscard]] Vector<S, K> apply(const Vector<S, K>& a0, const Vector<S, N>& a) const { return E * a0 + F * a + c; }
+};
+
+/// An affine map `x -> G x + c` (K x K, K), composed step by step.
+template <class S, int K>
+struct AffineMap {
+  Eigen::Matrix<S, K, K> G = Eigen::Matrix<S, K, K>::Identity();
+  Vector<S, K> c = Vector<S, K>::Zero();
+};
+
+/// The step `t` along the unit direction `n` of `z + t n` that `refine_action` takes to fit the
+/// box `lo <= z + t n <= hi` (entrywise; `lo_i` is -1 or 0, `hi_i` 0 or 1, `z_i <= 0` where
+/// `hi_i = 0` and `z_i >= 0` where `lo_i = 0`): where such `t` exist, the one closest to 0; otherwise, among
+/// the `t` that keep the zero bounds, the one that minimises `max_i |z_i + t n_i|` (closest to 0
+/// on ties). Returned as the affine function `t = w . z + b` of `z` that it is for the bounds
+/// (or pair of entries) that determine it.
+template <class S, int K>
+std::pair<Vector<S, K>, S> box_step(const Vector<S, K>& z, const Vector<S, K>& n, const Vector<S, K>& lo,
+                                    const Vector<S, K>& hi) {
+  constexpr S tiny = S(1e-6);
+  const S inf = std::numeric_limits<S>::infinity();
+  Vector<S, K> w = Vector<S, K>::Zero();
+  // The interval of t in which entry i stays within [l, u], and which bound limits it on each side.
+  S t_lo = -inf, t_hi = inf, limit_lo = -inf, limit_hi = inf;
+  int i_lo = -1, i_hi = -1, j_lo = -1, j_hi = -1;
+  S b_lo = 0, b_hi = 0;
+  bool feasible = true;
+  for (int i = 0; i < K; ++i) {
+    if (std::abs(n[i]) <= tiny) {
+      feasible = feasible && z[i] >= lo[i] && z[i] <= hi[i];
+      continue;
+    }
+    const S a = (lo[i] - z[i]) / n[i], b = (hi[i] - z[i]) / n[i];
+    const S first = std::min(a, b), last = std::max(a, b);
+    if (first > t_lo) t_lo = first, i_lo = i, b_lo = n[i] > 0 ? lo[i] : hi[i];
+    if (last < t_hi) t_hi = last, i_hi = i, b_hi = n[i] > 0 ? hi[i] : lo[i];
+    // A zero bound (a joint at its limit) holds in every case.
+    if (lo[i] == S(0) || hi[i] == S(0)) {
+      const S at = -z[i] / n[i];
+      const bool below = (hi[i] == S(0)) == (n[i] > 0);  // z + t n <= 0 needs t <= at (n > 0)
+      if (below && at < limit_hi) limit_hi = at, j_hi = i;
+      if (!below && at > limit_lo) limit_lo = at, j_lo = i;
+    }
+  }
+  if (feasible && t_lo <= t_hi) {
+    if (t_lo > 0) {
+      w[i_lo] = -S(1) / n[i_lo];
+      return {w, b_lo / n[i_lo]};
+    }
+    if (t_hi < 0) {
+      w[i_hi] = -S(1) / n[i_hi];
+      return {w, b_hi / n[i_hi]};
+    }
+    return {w, S(0)};
+  }
+  // No t fits the box: minimise the largest entry over the candidates where it can be smallest
+  // (an entry crossing 0, two entries of equal magnitude, an end of the zero bounds' interval).
+  const auto worst = [&](S t) { return (z + t * n).cwiseAbs().maxCoeff(); };
+  S best_t = 0, best = worst(S(0));
+  Vector<S, K> best_w = Vector<S, K>::Zero();
+  const auto consider = [&](S t, const Vector<S, K>& wt) {
+    if (!(t >= limit_lo && t <= limit_hi)) return;
+    const S f = worst(t);
+    if (f < best - tiny * best || (f <= best && std::abs(t) < std::abs(best_t))) best = f, best_t = t, best_w = wt;
+  };
+  Vector<S, K> wt;
+  for (int i = 0; i < K; ++i) {
+    if (std::abs(n[i]) <= tiny) continue;
+    wt.setZero();
+    wt[i] = -S(1) / n[i];
+    consider(-z[i] / n[i], wt);
+    for (int j = i + 1; j < K; ++j)
+      for (const S sigma : {S(1), S(-1)}) {  // z_i + t n_i = sigma (z_j + t n_j)
+        const S den = n[i] - sigma * n[j];
+        if (std::abs(den) <= tiny) continue;
+        wt.setZero();
+        wt[j] = sigma / den;
+        wt[i] = -S(1) / den;
+        consider((sigma * z[j] - z[i]) / den, wt);
+      }
+  }
+  if (j_lo >= 0) {
+    wt.setZero();
+    wt[j_lo] = -S(1) / n[j_lo];
+    consider(limit_lo, wt);
+  }
+  if (j_hi >= 0) {
+    wt.setZero();
+    wt[j_hi] = -S(1) / n[j_hi];
+    consider(limit_hi, wt);
+  }
+  return {best_w, S(0)};
+}
+
+/// The null-space step of `refine_action` on the refined action `p` of arm `to` with Jacobian `J`
+/// (2 x K, the locked joints' columns zero, `keep` 0 for them), bounds `lo`, `hi` as in `box_step`:
+/// moves `p` within the null space of `J` (leaving the end-effector displacement and the locked
+/// joints as they are) so that it fits the box where it can, else so that its largest entry is
+/// smallest, so the box scaling after it shortens the displacement least. Exact for one
+/// redundant joint (the null space a line: K = 3 with no joint locked); with more, coordinate
+/// steps over an orthonormal basis of the null space, three sweeps. Returns the step as an affine
+/// map of `p`.
+template <class S, int K>
+AffineMap<S, K> null_space_box_fit([[maybe_unused]] const Eigen::Matrix<S, 2, K>& J,
+                                   [[maybe_unused]] const Vector<S, K>& keep, [[maybe_unused]] S R,
+                                   [[maybe_unused]] const Vector<S, K>& p, [[maybe_unused]] const Vector<S, K>& lo,
+                                   [[maybe_unused]] const Vector<S, K>& hi) {
+  AffineMap<S, K> m;
+  if constexpr (K > 2) {  // else no joint is redundant
+    const int d = int(keep.sum()) - 2;  // J's rows are independent off singular poses
+    if (d <= 0) return m;
+    Eigen::Matrix<S, K, K> A = J.transpose() * J;
+    A.diagonal() += (Vector<S, K>::Ones() - keep) * (R * R);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<S, K, K>> eig(A);
+    Vector<S, K> z = p;
+    for (int sweep = 0; sweep < (d == 1 ? 1 : 3); ++sweep)
+      for (int k = 0; k < d; ++k) {
+        const Vector<S, K> n = eig.eigenvectors().col(k);  // ascending eigenvalues: the null space first
+        const auto [w, b] = box_step<S, K>(z, n, lo, hi);
+        if (w.isZero(0) && b == S(0)) continue;
+        // z + (w . z + b) n = (I + n w^T) z + b n
+        Eigen::Matrix<S, K, K> step = Eigen::Matrix<S, K, K>::Identity();
+        step += n * w.transpose();
+        m.G = step * m.G;
+        m.c = step * m.c + b * n;
+        z = step * z + b * n;
+      }
+  }
+  return m;
+}
+
 }  // namespace detail
 
 /// Training settings of `Mapping::fit` (reflected: `to_text`, `to_json`, `set_field`).
@@ -151,9 +293,12 @@ struct MappingConfig {
   /// pseudo-inverse of `AnalyticMapping` (at its default thresholds); a joint at its limit that
   /// the result would push further out is locked (set to 0, its Jacobian column removed) and the
   /// rest re-solved, as the environment would clamp it. The network's output keeps its part in
-  /// the null space of `J_d`: how a redundant arm spreads the motion over its joints. `T_a^-1` is
-  /// the same with the arms swapped. See `Mapping::action_refinement`. false = the networks'
-  /// outputs as they are.
+  /// the null space of `J_d` (how a redundant arm spreads the motion over its joints) where the
+  /// result fits the box [-1, 1]; where it does not, the null-space part moves as little as fits
+  /// it, and where nothing fits, to where the largest entry is smallest, so that the box scaling
+  /// shortens the displacement least (`detail::null_space_box_fit`; a free joint at a limit
+  /// still never moves outwards). `T_a^-1` is the same with the arms swapped. See
+  /// `Mapping::action_refinement`. false = the networks' outputs as they are.
   bool refine_action = false;
   /// Independent fits, each from its own seed (train/validation split, initialisation, shuffling
   /// and kinematic samples), of which `fit` keeps the one whose `T_s` has the lowest
@@ -404,8 +549,7 @@ class Mapping {
   [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src) const {
     const DstAction a0 = action_output(a_src, q_dst);
     if (!config_.refine_action) return clip_to_unit_box<Scalar, dst_dof>(a0);
-    const auto r = action_refinement(a_src, q_dst, q_src, a0);
-    return clip_to_unit_box<Scalar, dst_dof>(DstAction(r.E * a0 + r.F * a_src));
+    return clip_to_unit_box<Scalar, dst_dof>(action_refinement(a_src, q_dst, q_src, a0).apply(a0, a_src));
   }
   /// `T_a^-1`: source action for target action `a_dst` at source joints `q_src`, scaled into [-1, 1]
   /// (with `refine_action`, refined at the target joints `unmap_joints(q_src)`).
@@ -414,29 +558,25 @@ class Mapping {
     x << a_dst, (config_.conditioned_action ? q_src : SrcJoints(SrcJoints::Zero()));
     const SrcAction a0 = tai_.forward(x);
     if (!config_.refine_action) return clip_to_unit_box<Scalar, src_dof>(a0);
-    const auto [E, F] = refinement(dst_, src_, a_dst, unmap_joints(q_src), q_src, a0);
-    return clip_to_unit_box<Scalar, src_dof>(SrcAction(E * a0 + F * a_dst));
+    return clip_to_unit_box<Scalar, src_dof>(refinement(dst_, src_, a_dst, unmap_joints(q_src), q_src, a0).apply(a0, a_dst));
   }
 
-  /// `MappingConfig::refine_action` at one state, as the linear map it is once the locked joints
-  /// are known: the refined `T_a` output (before the box scaling) for source action `a_src` is
-  /// `E a0 + F a_src`, where `a0` is the `T_a` network's output at target joints `q_dst` and
-  /// `q_src` the source joints (normalised) at which the source action is read. With `D` the
-  /// identity without the locked joints' rows, `J` the target Jacobian without their columns
-  /// and `J^+` its damped pseudo-inverse: `E = D - J^+ J`, `F = (R_d / R_s) J^+ J_s(pi q_src)`.
-  /// The locked joints depend on `a0` and `a_src`; the result holds for them (a fine-tuning
-  /// chain differentiates through it with the locked set fixed). Computed whatever
+  /// `MappingConfig::refine_action` at one state, as the affine map it is once its active set is
+  /// known: the refined `T_a` output (before the box scaling) for source action `a_src` is
+  /// `E a0 + F a_src + c` (`apply(a0, a_src)`), where `a0` is the `T_a` network's output at target
+  /// joints `q_dst` and `q_src` the source joints (normalised) at which the source action is read.
+  /// With `D` the identity without the locked joints' rows, `J` the target Jacobian without their
+  /// columns, `J^+` its damped pseudo-inverse and `(G, c)` the null-space step that fits the box
+  /// (`detail::null_space_box_fit`): `E = G (D - J^+ J)`, `F = (R_d / R_s) G J^+ J_s(pi q_src)`.
+  /// The locked joints and the step's bounds depend on `a0` and `a_src`; the result holds for
+  /// them (a fine-tuning chain differentiates through it with them fixed). Computed whatever
   /// `config().refine_action` says.
-  struct ActionRefinement {
-    Eigen::Matrix<Scalar, dst_dof, dst_dof> E;  ///< d(refined action) / d a0.
-    Eigen::Matrix<Scalar, dst_dof, src_dof> F;  ///< d(refined action) / d a_src.
-  };
+  using ActionRefinement = detail::ActionRefinementOf<Scalar, dst_dof, src_dof>;
   /// The `ActionRefinement` at target joints `q_dst`, source joints `q_src`, for source action
   /// `a_src` and `T_a` network output `a0`.
   [[nodiscard]] ActionRefinement action_refinement(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src,
                                                    const DstAction& a0) const {
-    const auto [E, F] = refinement(src_, dst_, a_src, q_src, q_dst, a0);
-    return {E, F};
+    return refinement(src_, dst_, a_src, q_src, q_dst, a0);
   }
 
   /// `T_s` on a batch (M x B -> N x B), one matrix product per layer; the result is valid until
@@ -464,8 +604,8 @@ class Mapping {
       if (config_.refine_action) {
         const DstAction a0 = out.col(b);
         const DstJoints q = q_dst.col(b);
-        const auto r = action_refinement(SrcAction(a_src.col(b)), q, map_joints(q), a0);
-        out.col(b) = r.E * a0 + r.F * a_src.col(b);
+        const SrcAction a = a_src.col(b);
+        out.col(b) = action_refinement(a, q, map_joints(q), a0).apply(a0, a);
       }
       const Scalar m = out.col(b).cwiseAbs().maxCoeff();
       if (m > Scalar(1)) out.col(b) /= m;
@@ -706,26 +846,29 @@ class Mapping {
   }
 
   // `refine_action` from arm `from` (action `a` at normalised joints `q_from_n`) to arm `to`
-  // (network output `a0` at `q_to_n`): (E, F) with the refined action E a0 + F a, joints at a
-  // limit that it pushes further out locked one pass at a time (at most K passes).
+  // (network output `a0` at `q_to_n`): the refined action E a0 + F a + c, joints at a limit that
+  // it pushes further out locked one pass at a time (at most K passes), then the null-space step
+  // that fits the box, a joint at a limit kept from moving outwards.
   template <class From, class To>
-  std::pair<Eigen::Matrix<Scalar, To::dof, To::dof>, Eigen::Matrix<Scalar, To::dof, From::dof>> refinement(
-      const From& from, const To& to, const Vector<Scalar, From::dof>& a, const Vector<Scalar, From::dof>& q_from_n,
-      const Vector<Scalar, To::dof>& q_to_n, const Vector<Scalar, To::dof>& a0) const {
+  detail::ActionRefinementOf<Scalar, To::dof, From::dof> refinement(const From& from, const To& to,
+                                                                    const Vector<Scalar, From::dof>& a,
+                                                                    const Vector<Scalar, From::dof>& q_from_n,
+                                                                    const Vector<Scalar, To::dof>& q_to_n,
+                                                                    const Vector<Scalar, To::dof>& a0) const {
     constexpr int K = To::dof;
     constexpr Scalar limit_margin = Scalar(1e-4);  // rad, as AnalyticMapping's
     const typename To::Configuration q_to = q_to_n * pi_v<Scalar>;
     const Eigen::Matrix<Scalar, 2, From::dof> Jf = from.jacobian(q_from_n * pi_v<Scalar>) * (to.reach() / from.reach());
     typename To::Jacobian J = to.jacobian(q_to);
     Vector<Scalar, K> keep = Vector<Scalar, K>::Ones();
-    Eigen::Matrix<Scalar, K, K> E;
-    Eigen::Matrix<Scalar, K, From::dof> F;
+    detail::ActionRefinementOf<Scalar, To::dof, From::dof> r;
+    Vector<Scalar, K> out;
     for (int pass = 0; pass <= K; ++pass) {
       const Eigen::Matrix<Scalar, K, 2> P = detail::damped_pseudo_inverse<Scalar, K>(J, to.reach());
-      E = keep.asDiagonal();
-      E -= P * J;
-      F = P * Jf;
-      const Vector<Scalar, K> out = E * a0 + F * a;
+      r.E = keep.asDiagonal();
+      r.E -= P * J;
+      r.F = P * Jf;
+      out = r.E * a0 + r.F * a;
       bool locked = false;
       for (int i = 0; i < K; ++i) {
         if (keep[i] == Scalar(0)) continue;
@@ -738,7 +881,17 @@ class Mapping {
       }
       if (!locked) break;
     }
-    return {E, F};
+    Vector<Scalar, K> lo = -Vector<Scalar, K>::Ones(), hi = Vector<Scalar, K>::Ones();
+    for (int i = 0; i < K; ++i) {
+      if (keep[i] == Scalar(0)) continue;
+      if (q_to[i] >= To::q_max - limit_margin) hi[i] = 0;
+      if (q_to[i] <= To::q_min + limit_margin) lo[i] = 0;
+    }
+    const detail::AffineMap<Scalar, K> step = detail::null_space_box_fit<Scalar, K>(J, keep, to.reach(), out, lo, hi);
+    r.E = step.G * r.E;
+    r.F = step.G * r.F;
+    r.c = step.c;
+    return r;
   }
 
   // `x` with every entry wrapped to [-1, 1): an angle difference in normalised units.
