@@ -129,6 +129,11 @@ BOOST_HANA_ADAPT_STRUCT(armxfer::study::StudyConfig, seeds, first_seed, workers,
 namespace armxfer::study {
 
 inline constexpr std::string_view library_version = "0.1.0";
+/// The revision of `MappingConfig::refine_action`'s algorithm, in the key of a map stage that
+/// refines (and so of its transfer stages), so stages of an earlier revision are not reused:
+/// 1 = the damped pseudo-inverse correction (session 14), 2 = with the null-space step that fits
+/// the box (`detail::null_space_box_fit`, session 15). Stages that do not refine keep their keys.
+inline constexpr int action_refinement_revision = 2;
 
 /// The methods compared on the target, in report order.
 enum class Method { scratch, random, naive, time, dtw, kinematic, analytic, unn };
@@ -369,7 +374,11 @@ class Study {
       for (Method m : learned_methods)
         ss.maps[m] = stage(seed_name(("map-" + method_name(m)).c_str(), s),
                            concat(to_text(mapping_config(m, std::uint64_t(s)), "mapping"), "\nalign=",
-                                  int(alignment_of(m)), "\n", ss.record.key));
+                                  int(alignment_of(m)), "\n",
+                                  mapping_config(m, std::uint64_t(s)).refine_action
+                                      ? concat("action_refinement_revision=", action_refinement_revision, "\n")
+                                      : std::string(),
+                                  ss.record.key));
       ss.push_src = stage(seed_name("push-src", s), ppo_text(cfg_.src_push_steps, std::uint64_t(s)));
       ss.push_scratch = stage(seed_name("push-scratch", s), ppo_text(cfg_.scratch_push_steps, std::uint64_t(s)));
       for (int task = 0; task < 2; ++task)

@@ -76,6 +76,8 @@ for f in fits:
     # Only the kinematic variant's T_a is refined at inference (study.refine_action).
     desc = json.load(open(f.rsplit("/", 1)[0] + "/stage.json"))["description"]
     assert ("mapping.refine_action=true" in desc) == ("/map-kinematic-" in f), (f, desc)
+    # ... and its key names the refinement's revision, so stages of an earlier one are not reused.
+    assert ("action_refinement_revision=2\n" in desc) == ("/map-kinematic-" in f), (f, desc)
 assert c["study"]["refine_action"] is True, c["study"]
 html = open(d + "/report.html").read()
 assert html.count("<figure class=\"armxfer-figure\"") >= 10 and "src=\"http" not in html
