@@ -7,3 +7,12 @@ if(TARGET armxfer_cli AND TARGET example_mapping_shift)
                    $<TARGET_FILE:example_mapping_shift> ${PROJECT_BINARY_DIR}/mapping-shift-test)
   set_tests_properties(examples/mapping_shift_matches_transfer_eval PROPERTIES LABELS examples TIMEOUT 300)
 endif()
+if(TARGET example_box_limit)
+  add_dependencies(armxfer_tests example_box_limit)
+  # At the default seed the null-space step brings 0.066 of the samples into the box (0.588 of
+  # 20000 outside it with the minimum-norm action, 0.522 after the step; the pattern allows the last digit to
+  # move with another CPU's rounding): a step that did nothing would print the same fraction twice.
+  add_test(NAME examples/box_limit_null_step_fits_some COMMAND $<TARGET_FILE:example_box_limit> --samples 20000)
+  set_tests_properties(examples/box_limit_null_step_fits_some PROPERTIES LABELS examples TIMEOUT 60
+                       PASS_REGULAR_EXPRESSION "outside the box 0\\.58[0-9] .* inside 0\\.5[12][0-9] ")
+endif()
