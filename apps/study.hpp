@@ -371,14 +371,14 @@ class Study {
                          : stage(seed_name("reach-rec", s), ppo_text(cfg_.record_reach_steps, std::uint64_t(s)));
       ss.record = stage(seed_name("record", s), concat("episodes=", cfg_.record_episodes, " seed=", s, "\n", ss.reach_src.key,
                                                        " ", ss.reach_rec.key));
-      for (Method m : learned_methods)
+      for (Method m : learned_methods) {
+        const MappingConfig mc = mapping_config(m, std::uint64_t(s));
         ss.maps[m] = stage(seed_name(("map-" + method_name(m)).c_str(), s),
-                           concat(to_text(mapping_config(m, std::uint64_t(s)), "mapping"), "\nalign=",
-                                  int(alignment_of(m)), "\n",
-                                  mapping_config(m, std::uint64_t(s)).refine_action
-                                      ? concat("action_refinement_revision=", action_refinement_revision, "\n")
-                                      : std::string(),
+                           concat(to_text(mc, "mapping"), "\nalign=", int(alignment_of(m)), "\n",
+                                  mc.refine_action ? concat("action_refinement_revision=", action_refinement_revision, "\n")
+                                                   : std::string(),
                                   ss.record.key));
+      }
       ss.push_src = stage(seed_name("push-src", s), ppo_text(cfg_.src_push_steps, std::uint64_t(s)));
       ss.push_scratch = stage(seed_name("push-scratch", s), ppo_text(cfg_.scratch_push_steps, std::uint64_t(s)));
       for (int task = 0; task < 2; ++task)

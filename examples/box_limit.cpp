@@ -33,7 +33,7 @@ int main(int argc, char** argv) try {
   const auto dst = PlanarArm<3, double>::uniform();
   const double pi = pi_v<double>;
   Rng rng(seed);
-  long counted = 0, out_min_norm = 0, out_best = 0;
+  long out_min_norm = 0, out_best = 0;
   double lost_min_norm = 0, lost_best = 0;
   const Vector<double, 3> ones = Vector<double, 3>::Ones();
   for (long k = 0; k < samples; ++k) {
@@ -45,14 +45,13 @@ int main(int argc, char** argv) try {
     const Vector<double, 3> p = detail::damped_pseudo_inverse<double, 3>(J, dst.reach()) * (src.jacobian(qs) * a);
     const auto step = detail::null_space_box_fit<double, 3>(J, ones, dst.reach(), p, -ones, ones);
     const double m_min = p.cwiseAbs().maxCoeff(), m_best = (step.G * p + step.c).cwiseAbs().maxCoeff();
-    ++counted;
     if (m_min > 1) ++out_min_norm, lost_min_norm += 1 - 1 / m_min;
     if (m_best > 1) ++out_best, lost_best += 1 - 1 / m_best;
   }
   std::printf("%ld samples: minimum-norm action outside the box %.3f (displacement lost %.3f on the mean);"
               " no action of the null line inside %.3f (lost %.3f)\n",
-              counted, double(out_min_norm) / double(counted), lost_min_norm / double(counted),
-              double(out_best) / double(counted), lost_best / double(counted));
+              samples, double(out_min_norm) / double(samples), lost_min_norm / double(samples),
+              double(out_best) / double(samples), lost_best / double(samples));
   return 0;
 } catch (const std::exception& e) {
   std::fprintf(stderr, "box_limit: %s\n", e.what());
