@@ -207,6 +207,23 @@ void BM_ScratchPushThroughput(benchmark::State& state) {
   iterate_push(state, ppo, cfg);
 }
 
+// UNN PPO on 2-DoF Push as the study's source Push stage trains it: a fresh task module between
+// a Reach UNN's encoder and decoder, both frozen; raw observations (the study's UNN stages run
+// without the normaliser). Items = env steps.
+void BM_UnnSourcePushThroughput(benchmark::State& state) {
+  using Net = armxfer::StandardUnn<2, SrcPush::task_type::task_dim>;
+  using Ppo = armxfer::PPO<armxfer::GaussianPolicy<Net>>;
+  armxfer::PPOConfig cfg = one_thread_ppo();
+  cfg.normalize_obs = false;
+  auto policy = Ppo::fresh_policy(cfg);
+  policy.net.freeze_encoder(true);
+  policy.net.freeze_decoder(true);
+  Ppo ppo(cfg, policy);
+  armxfer::VecEnv<SrcPush> env(cfg.num_envs);
+  for (auto _ : state) benchmark::DoNotOptimize(ppo.iterate(env).approx_kl);
+  state.SetItemsProcessed(state.iterations() * cfg.batch_size());
+}
+
 }  // namespace
 
 BENCHMARK_TEMPLATE(BM_InferenceLoop, Analytic)->Arg(1)->Arg(64)->Arg(1024);
@@ -220,6 +237,7 @@ BENCHMARK_TEMPLATE(BM_FinetuneThroughput, Analytic)->Unit(benchmark::kMillisecon
 BENCHMARK_TEMPLATE(BM_FinetuneThroughput, Learned)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_TEMPLATE(BM_FinetuneThroughput, Kinematic)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ScratchPushThroughput)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_UnnSourcePushThroughput)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MappingEpoch)->Arg(2)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

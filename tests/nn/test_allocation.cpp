@@ -18,7 +18,7 @@ TEST_CASE("The allocation guard detects an Eigen heap allocation", "[nn][alloc]"
   CHECK(count == 1);
 }
 
-TEMPLATE_TEST_CASE("Steady-state forward, backward, backward_input and Adam do not allocate", "[nn][alloc]",
+TEMPLATE_TEST_CASE("Steady-state forward, backward, backward_input, backward_params and Adam do not allocate", "[nn][alloc]",
                    (Mlp<4, 64, 64, 2>), (BasicMlp<double, Relu, 5, 300, 1>)) {
   using Net = TestType;
   using Scalar = typename Net::Scalar;
@@ -45,6 +45,7 @@ TEMPLATE_TEST_CASE("Steady-state forward, backward, backward_input and Adam do n
       checksum += net.forward(x_row).sum();
       checksum += net.backward(d).sum();
       checksum += net.backward_input(d).sum();
+      net.backward_params(d);
       checksum += net.forward(one).sum();
       clip_grad_norm(net.grads(), 1.0);
       adam.step(net.params(), net.grads());

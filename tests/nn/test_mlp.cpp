@@ -188,6 +188,28 @@ TEST_CASE("backward_input is backward's input gradient bit for bit and leaves gr
   }
 }
 
+TEST_CASE("backward_params accumulates backward's parameter gradients bit for bit", "[nn][mlp]") {
+  using Net = Mlp<5, 64, 64, 3>;
+  Rng rng(53);
+  Net net(rng);
+  for (const Index B : {Index(1), Index(37), Index(256), Index(1000)}) {
+    CAPTURE(B);
+    const Eigen::MatrixXf x = normal_matrix(5, B, rng).cast<float>();
+    const Eigen::MatrixXf d = normal_matrix(3, B, rng).cast<float>();
+    Net a = net, b = net;
+    const Eigen::VectorXf start = normal_matrix(Net::num_params, 1, rng).cast<float>();
+    a.grads() = start;  // both accumulate onto the same gradient
+    b.grads() = start;
+    a.forward(x);
+    a.backward(d);
+    b.forward(x);
+    b.backward_params(d);
+    CHECK((b.grads().array() == a.grads().array()).all());
+    CHECK_FALSE((b.grads().array() == start.array()).all());
+    CHECK_THROWS_AS(b.backward_params(Eigen::MatrixXf::Ones(3, B + 1)), std::invalid_argument);
+  }
+}
+
 TEST_CASE("init_orthogonal gives gain-scaled orthogonal weights and zero biases", "[nn][mlp][init]") {
   BasicMlp<double, Tanh, 3, 8, 8, 2> net;
   Rng rng(61);

@@ -27,6 +27,57 @@ TEST_CASE("UnnNet with a frozen task module: zero gradient there, the others unc
   check_net_gradients<UnnLatentOnlyD>(4, true);
 }
 
+// One combination of frozen modules (bit i of `mask`: encoder, task module, decoder), through
+// backward or backward_params, against `ref` (nothing frozen, after backward): the modules that
+// train get ref's gradient bit for bit, the frozen ones zero, and backward's input gradient is
+// ref's. Not inlined: one copy per network type, not one per combination.
+template <class Net>
+[[gnu::noinline]] void check_frozen_pass(const Net& net, const Net& ref, const Eigen::MatrixXd& x,
+                                         const Eigen::MatrixXd& w, const Eigen::MatrixXd& dx_ref, int mask,
+                                         bool params_only) {
+  CAPTURE(mask, params_only);
+  Net n = net;
+  n.freeze_encoder((mask & 1) != 0);
+  n.freeze_task_module((mask & 2) != 0);
+  n.freeze_decoder((mask & 4) != 0);
+  n.zero_grad();
+  n.forward(x);
+  if (params_only) {
+    n.backward_params(w);
+  } else {
+    const Eigen::MatrixXd dx = n.backward(w);
+    CHECK((dx.array() == dx_ref.array()).all());
+  }
+  const Index offsets[3] = {0, Net::task_module_offset, Net::decoder_offset};
+  const Index sizes[3] = {Net::num_encoder_params, Net::num_task_module_params, Net::num_decoder_params};
+  for (int m = 0; m < 3; ++m) {
+    CAPTURE(m);
+    const auto got = n.grads().segment(offsets[m], sizes[m]);
+    if ((mask & (1 << m)) != 0) CHECK(got.isZero(0));
+    else CHECK((got.array() == ref.grads().segment(offsets[m], sizes[m]).array()).all());
+  }
+}
+
+template <class Net>
+void check_frozen_passes(std::uint64_t seed) {
+  Rng rng(seed);
+  const Net net = random_net<Net>(seed + 100);
+  const Eigen::MatrixXd x = random_matrix(rng, Net::in_dim, 300);  // across a chunk
+  const Eigen::MatrixXd w = random_matrix(rng, Net::out_dim, 300);
+  Net ref = net;
+  ref.zero_grad();
+  ref.forward(x);
+  const Eigen::MatrixXd dx_ref = ref.backward(w);
+  for (int mask = 0; mask < 8; ++mask)
+    for (const bool params_only : {false, true}) check_frozen_pass(net, ref, x, w, dx_ref, mask, params_only);
+}
+
+TEST_CASE("UnnNet backward and backward_params with frozen modules: the training modules' gradients bit for bit",
+          "[unn]") {
+  check_frozen_passes<UnnD>(5);
+  check_frozen_passes<UnnLatentOnlyD>(6);
+}
+
 TEST_CASE("UnnNet gradient through PPO's loss (Gaussian log-prob, clipped surrogate) matches finite differences",
           "[unn]") {
   using Critic = BasicMlp<double, Tanh, UnnD::in_dim, 8, 1>;

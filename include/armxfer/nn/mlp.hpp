@@ -278,7 +278,17 @@ class BasicMlp {
   ///         backward pass.
   template <class Derived>
   const InputBatch& backward(const Eigen::MatrixBase<Derived>& d_out) {
-    return backward_pass<true>(d_out);
+    return backward_pass<Pass::full>(d_out);
+  }
+
+  /// @brief The parameter gradients alone, after `forward` on the same batch: `backward` without
+  /// the first layer's input gradient, for a network whose input is data (PPO's actor and
+  /// critic). `grads()` gets the same values as from `backward`, bit for bit; `input_grad()` is
+  /// left stale.
+  /// @param d_out the gradient of the loss with respect to the output, `Out x B`.
+  template <class Derived>
+  void backward_params(const Eigen::MatrixBase<Derived>& d_out) {
+    backward_pass<Pass::params>(d_out);
   }
 
   /// @brief The input gradient alone, after `forward` on the same batch: `backward` without the
@@ -289,15 +299,18 @@ class BasicMlp {
   ///         backward pass.
   template <class Derived>
   const InputBatch& backward_input(const Eigen::MatrixBase<Derived>& d_out) {
-    return backward_pass<false>(d_out);
+    return backward_pass<Pass::input>(d_out);
   }
 
   /// @brief The input gradient of the last backward pass, `In x B`.
   [[nodiscard]] const InputBatch& input_grad() const noexcept { return std::get<0>(gradients_); }
 
  private:
-  // `backward` (WithParams: accumulates the parameter gradients) and `backward_input`.
-  template <bool WithParams, class Derived>
+  // What a backward pass computes: parameter and input gradients (`backward`), the input
+  // gradient alone (`backward_input`), or the parameter gradients alone (`backward_params`).
+  enum class Pass { full, input, params };
+
+  template <Pass P, class Derived>
   const InputBatch& backward_pass(const Eigen::MatrixBase<Derived>& d_out) {
     static_assert(Derived::RowsAtCompileTime == Eigen::Dynamic || Derived::RowsAtCompileTime == out_dim,
                   "BasicMlp::backward: the output gradient must have out_dim rows");
@@ -316,8 +329,9 @@ class BasicMlp {
       detail::for_each_chunk(batch_, [&](Index j0, Index nb) {  // one chunk stays in cache
         auto d = delta.middleCols(j0, nb);
         if constexpr (I + 1 < std::size_t(num_layers)) Activation::backward(y.middleCols(j0, nb), d);
-        if constexpr (WithParams) std::get<I>(layers_).backward(x.middleCols(j0, nb), d, dx.middleCols(j0, nb));
-        else std::get<I>(layers_).input_grad(d, dx.middleCols(j0, nb));
+        if constexpr (P == Pass::input) std::get<I>(layers_).input_grad(d, dx.middleCols(j0, nb));
+        else if constexpr (P == Pass::params && I == 0) std::get<I>(layers_).accumulate_grads(x.middleCols(j0, nb), d);
+        else std::get<I>(layers_).backward(x.middleCols(j0, nb), d, dx.middleCols(j0, nb));
       });
     });
     return std::get<0>(gradients_);

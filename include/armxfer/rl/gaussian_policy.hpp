@@ -33,6 +33,25 @@ concept DifferentiableNet = requires(N& net, const N& cnet,
   net.zero_grad();
 };
 
+/// The parameter gradients of `net` for the output gradient `g`, after `forward` on the same
+/// batch: `net.backward_params(g)` where the network has it (`BasicMlp`, `UnnNet`: the same
+/// gradients as `backward`, without the input gradient nobody reads), `net.backward(g)`
+/// otherwise. What PPO calls on its actor and critic.
+template <DifferentiableNet N, class Derived>
+void backward_params(N& net, const Eigen::MatrixBase<Derived>& g) {
+  if constexpr (requires { net.backward_params(g); }) net.backward_params(g);
+  else net.backward(g);
+}
+
+/// The input gradient of `net` for the output gradient `g`, for a network whose parameters do
+/// not train: `net.backward_input(g)` where the network has it (`grads()` untouched), otherwise
+/// `net.backward(g)`, which also accumulates into `grads()`.
+template <DifferentiableNet N, class Derived>
+decltype(auto) backward_input(N& net, const Eigen::MatrixBase<Derived>& g) {
+  if constexpr (requires { net.backward_input(g); }) return net.backward_input(g);
+  else return net.backward(g);
+}
+
 /// Log-density of `a` under N(mean, diag(exp(log_std))^2), per column.
 template <class Scalar, int A>
 Scalar gaussian_log_prob(const Vector<Scalar, A>& a, const Vector<Scalar, A>& mean, const Vector<Scalar, A>& log_std) {

@@ -176,8 +176,8 @@ PpoLossTerms ppo_chunk_loss(Net& actor, const Vector<typename Net::Scalar, Net::
       d_value(0, i) = vf * err * inv_m;
     }
   }
-  actor.backward(d_mean);
-  critic.backward(d_value);
+  backward_params(actor, d_mean);
+  backward_params(critic, d_value);
   return terms;
 }
 

@@ -323,12 +323,19 @@ class TransferChainNet {
     }
     // Through the clamp of the mean to [-1, 1].
     d_mu_ = (mu_.array().abs() <= Scalar(1)).select(d_mu_, Scalar(0));
+    if (!learned || freeze_mapping_) {
+      // Nothing before the policy network trains (and it does, or backward returned above): its
+      // parameter gradient alone.
+      net_.zero_grad();
+      armxfer::backward_params(net_, d_mu_);
+      grads_.head(PolicyNet::num_params) += net_.grads();
+      return;
+    }
     const auto& d_src_in = detail::input_gradient(net_, d_mu_, !freeze_policy_);
     Index off = 0;
     if (!freeze_policy_) grads_.segment(off, PolicyNet::num_params) += net_.grads();
     off += PolicyNet::num_params;
     if constexpr (learned) {
-      if (freeze_mapping_) return;
       // d L / d s: through the normaliser (scale, zero where clipped), then T_s (wrap and the
       // refinement correction have derivative 1).
       Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic> d_s = d_src_in.topRows(src_dof);

@@ -529,7 +529,17 @@ class UnnNet {
   /// @return the gradient with respect to the input, `in_dim x B`, valid until the next backward.
   template <class Derived>
   const InputBatch& backward(const Eigen::MatrixBase<Derived>& d_out) {
-    return backward_impl(d_out, static_cast<const LatentBatch*>(nullptr));
+    backward_impl<true>(d_out, static_cast<const LatentBatch*>(nullptr));
+    return dx_;
+  }
+
+  /// @brief `backward` without the input gradient (`input_grad()` is left stale): the same
+  /// parameter gradients, bit for bit, skipping every pass that only the input gradient needs
+  /// (with the encoder and decoder frozen, as on source Push, about half the work).
+  /// @param d_out the gradient of the loss with respect to the output, `out_dim x B`.
+  template <class Derived>
+  void backward_params(const Eigen::MatrixBase<Derived>& d_out) {
+    backward_impl<false>(d_out, static_cast<const LatentBatch*>(nullptr));
   }
 
   /// @brief `backward` for a loss that also depends on the latents `z` (`latent()`): `d_latent`
@@ -542,7 +552,8 @@ class UnnNet {
     if (d_latent.rows() != latent_dim || d_latent.cols() != batch_)
       throw std::invalid_argument(concat("UnnNet::backward: d_latent is ", d_latent.rows(), " x ", d_latent.cols(),
                                          ": must be latent_dim x B = ", latent_dim, " x ", batch_));
-    return backward_impl(d_out, &d_latent);
+    backward_impl<true>(d_out, &d_latent);
+    return dx_;
   }
 
   /// @brief The input gradient of the last backward pass, `in_dim x B`.
@@ -554,28 +565,50 @@ class UnnNet {
     return ConstParamMap(v.data() + offset, n);
   }
 
-  template <class DerivedO, class L>
-  const InputBatch& backward_impl(const Eigen::MatrixBase<DerivedO>& d_out, const L* d_latent) {
+  // One module's backward pass: its parameter gradients unless `frozen`, its input gradient
+  // only when `need_input` (then returned; otherwise nullptr).
+  template <class M, class G>
+  static auto module_backward(M& m, const G& g, bool frozen, bool need_input) {
+    using Result = std::remove_cvref_t<decltype(m.backward(g))>;
+    const Result* dx = nullptr;
+    if (need_input) dx = frozen ? &armxfer::backward_input(m, g) : &m.backward(g);
+    else if (!frozen) armxfer::backward_params(m, g);
+    return dx;
+  }
+
+  // The backward pass; the input gradient (into dx_) only when `NeedInput`. A module's input
+  // gradient is computed only where something upstream uses it (a module that trains, or dx_),
+  // so a frozen encoder costs nothing and a frozen decoder only its input gradient. The
+  // gradients that are computed are the same, bit for bit, whatever is skipped.
+  template <bool NeedInput, class DerivedO, class L>
+  void backward_impl(const Eigen::MatrixBase<DerivedO>& d_out, const L* d_latent) {
     static_assert(DerivedO::RowsAtCompileTime == Eigen::Dynamic || DerivedO::RowsAtCompileTime == out_dim,
                   "UnnNet::backward: the output gradient must have out_dim rows");
     if (d_out.rows() != out_dim || d_out.cols() != batch_)
       throw std::invalid_argument(concat("d_out is ", d_out.rows(), " x ", d_out.cols(), ": must be out_dim x B = ",
                                          out_dim, " x ", batch_, " (the last forward's batch)"));
-    const auto& dd = dec_.backward(d_out);
-    gz2_ = dd.template topRows<task_latent_dim>();
-    LatentActivation::backward(din_.template topRows<task_latent_dim>(), gz2_);
-    const auto& dt = task_.backward(gz2_);
-    gz_ = dt.template topRows<latent_dim>();
-    if (d_latent) gz_ += *d_latent;
-    LatentActivation::backward(tin_.template topRows<latent_dim>(), gz_);
-    const auto& de = enc_.backward(gz_);
-    dx_.template topRows<Dof>() = de;
-    if constexpr (decoder_sees_joints) dx_.template topRows<Dof>() += dd.template bottomRows<Dof>();
-    dx_.template bottomRows<TaskDim>() = dt.template bottomRows<TaskDim>();
+    const bool need_latent_grad = NeedInput || !frozen_[0];         // dL/dz: the encoder or dx_
+    const bool need_task_latent_grad = need_latent_grad || !frozen_[1];  // dL/dz': the task module or above
+    const auto* dd = module_backward(dec_, d_out, frozen_[2], need_task_latent_grad);
+    if (dd) {
+      gz2_ = dd->template topRows<task_latent_dim>();
+      LatentActivation::backward(din_.template topRows<task_latent_dim>(), gz2_);
+      const auto* dt = module_backward(task_, gz2_, frozen_[1], need_latent_grad);
+      if (dt) {
+        gz_ = dt->template topRows<latent_dim>();
+        if (d_latent) gz_ += *d_latent;
+        LatentActivation::backward(tin_.template topRows<latent_dim>(), gz_);
+        [[maybe_unused]] const auto* de = module_backward(enc_, gz_, frozen_[0], NeedInput);
+        if constexpr (NeedInput) {
+          dx_.template topRows<Dof>() = *de;
+          if constexpr (decoder_sees_joints) dx_.template topRows<Dof>() += dd->template bottomRows<Dof>();
+          dx_.template bottomRows<TaskDim>() = dt->template bottomRows<TaskDim>();
+        }
+      }
+    }
     if (frozen_[0]) segment(grads_, encoder_offset, num_encoder_params).setZero();
     if (frozen_[1]) segment(grads_, task_module_offset, num_task_module_params).setZero();
     if (frozen_[2]) segment(grads_, decoder_offset, num_decoder_params).setZero();
-    return dx_;
   }
 
   template <class M>
