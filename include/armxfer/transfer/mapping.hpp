@@ -244,7 +244,8 @@ AffineMap<S, K> null_space_box_fit([[maybe_unused]] const Eigen::Matrix<S, 2, K>
   AffineMap<S, K> m;
   if constexpr (K > 2) {  // else no joint is redundant
     const int d = int(keep.sum()) - 2;  // J's rows are independent off singular poses
-    if (d <= 0) return m;
+    // Nothing to do where p fits (every box_step below would be zero): skip the eigensolver.
+    if (d <= 0 || ((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all())) return m;
     Eigen::Matrix<S, K, K> A = J.transpose() * J;
     A.diagonal() += (Vector<S, K>::Ones() - keep) * (R * R);
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<S, K, K>> eig(A);
