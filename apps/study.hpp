@@ -1,6 +1,6 @@
 #pragma once
 // `armxfer study`: the transfer study of the report, end to end, for a source arm N and a target
-// arm M (see README "The transfer study" and ARCHITECTURE.md "The study, as data flowing through
+// arm M (see README "The main job: `armxfer study`" and ARCHITECTURE.md "The study, as data flowing through
 // the layers"). Every stage is cached (stages.hpp); the report is rebuilt from the stages on
 // every run.
 #include "cli.hpp"
@@ -31,7 +31,7 @@ struct StudyConfig {
   std::uint64_t first_seed = 1;                 ///< Seeds are first_seed, first_seed + 1, ...
   int workers = 2;                              ///< Stages run in parallel (one thread each).
   std::int64_t reach_steps = 3'000'000;         ///< PPO on source Reach and on target Reach (the Reach scratch baseline).
-  std::int64_t record_reach_steps = 2'000'000;  ///< PPO on target Reach for the policy that records the aligned episodes, counted in time to threshold (equal to reach_steps: the Reach scratch baseline records). Measured with one fit per mapping (study.mapping_restarts=1): at 2M the kinematic mapping's fine-tuning is at the threshold on 4 of 5 seeds, seeds 1-5 and 6-10 alike, and its median speed-up clears 5x (6.67x, 7.12x; with 4 restarts 4.78x, 7.12x; with the action refinement too, 7.33x, 7.12x); at 3M (the baseline) it is 1.98x and 4.75x, the time and dtw mappings transferring better; at 1M two of five recording policies succeed on 14% and 51% of the episodes and the learned mappings lose (README).
+  std::int64_t record_reach_steps = 2'000'000;  ///< PPO on target Reach for the policy that records the aligned episodes, counted in time to threshold (equal to reach_steps: the Reach scratch baseline records). Measured with one fit per mapping (study.mapping_restarts=1): at 2M the kinematic mapping's fine-tuning is at the threshold on 4 of 5 seeds, seeds 1-5 and 6-10 alike, and its median speed-up clears 5x (6.67x, 7.12x; with 4 restarts 4.78x, 7.12x; with the action refinement too, 7.33x, 7.12x); at 3M (the baseline) it is 1.98x and 4.75x, the time and dtw mappings transferring better; at 1M two of five recording policies succeed on 14% and 51% of the episodes and the learned mappings lose (docs/experiments.md, "The recording budget").
   std::int64_t src_push_steps = 40'000'000;     ///< PPO on source Push (at 16M it succeeds on 0.79 of the episodes, at 40M on 0.93).
   std::int64_t scratch_push_steps = 32'000'000; ///< PPO from scratch on target Push (the baseline; at 24M two of five seeds were still climbing, at 32M all five are at their plateau).
   std::int64_t finetune_push_steps = 2'000'000; ///< Fine-tuning on target Push, per method.
@@ -41,11 +41,11 @@ struct StudyConfig {
   std::uint64_t eval_seed = 12345;              ///< Base seed of every evaluation (same episodes for all methods).
   int record_episodes = 200;                    ///< Aligned Reach episodes recorded per seed.
   int mapping_epochs = 40;                      ///< Epochs of each mapping fit.
-  int mapping_restarts = 4;                     ///< mapping.restarts of every learned mapping: 4 fits from their own splits and initialisations, the one whose T_s fits its held-out pairs best kept (at 1, one kinematic fit in five on seeds 1-5 and on 6-10 leaves the Push transfer at 0.62 and 0.36 against 0.85-0.94: README).
+  int mapping_restarts = 4;                     ///< mapping.restarts of every learned mapping: 4 fits from their own splits and initialisations, the one whose T_s fits its held-out pairs best kept (at 1, one kinematic fit in five on seeds 1-5 and on 6-10 leaves the Push transfer at 0.62 and 0.36 against 0.85-0.94: docs/experiments.md, "Mapping restarts").
   double kinematic_weight = 100.0;              ///< w_kinematic of the kinematic variant.
   int kinematic_samples = 1024;                 ///< mapping.kinematic_samples of the kinematic variant: uniformly drawn joints and actions per batch for its kinematic terms (0 = the aligned pairs only).
   int refine_iterations = 2;                    ///< Inference-time IK refinement of the kinematic variant.
-  bool refine_action = true;                    ///< mapping.refine_action of the kinematic variant: its T_a corrected to the source action's end-effector displacement at inference (README, "Action refinement").
+  bool refine_action = true;                    ///< mapping.refine_action of the kinematic variant: its T_a corrected to the source action's end-effector displacement at inference (docs/experiments.md, "Action refinement").
   bool freeze_source = false;                   ///< Fine-tuning keeps the source policy network fixed.
   double finetune_learning_rate = 1e-4;         ///< Adam step size of fine-tuning (ppo.learning_rate trains from scratch).
   int finetune_critic_warmup = 3;               ///< Fine-tuning's first iterations train only the fresh critic (ppo.critic_warmup_iterations; 3 x 16384 steps at the default PPO batch).
