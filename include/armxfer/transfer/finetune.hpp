@@ -81,13 +81,11 @@ Vector<Scalar, K> clip_box_backward(const Vector<Scalar, K>& z, const Vector<Sca
 }
 
 /// The input gradient of `net` for the output gradient `g` after its forward on the same batch.
-/// `train`: its parameter gradient is zeroed and recomputed too; otherwise it is skipped where the
-/// network can (`backward_input`, the same input gradient at about half the cost).
+/// `train`: its parameter gradient is zeroed and recomputed too; otherwise
+/// `armxfer::backward_input` (no parameter gradient where the network can skip it).
 template <class Net, class G>
 decltype(auto) input_gradient(Net& net, const G& g, bool train) {
-  if constexpr (requires { net.backward_input(g); }) {
-    if (!train) return net.backward_input(g);
-  }
+  if (!train) return armxfer::backward_input(net, g);
   net.zero_grad();
   return net.backward(g);
 }
