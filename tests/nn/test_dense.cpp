@@ -4,6 +4,9 @@
 #include <armxfer/nn/gradient_check.hpp>
 #include <catch2/catch.hpp>
 
+#include <cstring>
+#include <type_traits>
+
 using namespace armxfer;
 using armxfer_test::normal_matrix;
 
@@ -102,4 +105,97 @@ TEST_CASE("Dense tiles large products without changing the result", "[nn][dense]
   const Eigen::MatrixXd dw_expected = dy * x.transpose();
   CHECK(Eigen::MatrixXd(layer.weight_grad()).isApprox(dw_expected, 1e-12));
   CHECK(Eigen::VectorXd(layer.bias_grad()).isApprox(Eigen::VectorXd(dy.rowwise().sum()), 1e-12));
+}
+
+namespace {
+
+// The products of `detail::tiled_product` on the operands' own (compile-time sized) types: the
+// same tiles and kernel choices, without the dynamic-size views.
+template <bool Accumulate, class Dst, class Lhs, class Rhs>
+void typed_tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
+  [[maybe_unused]] constexpr bool sm = detail::may_be_skinny(Lhs::RowsAtCompileTime);
+  [[maybe_unused]] constexpr bool sk = detail::may_be_skinny(Lhs::ColsAtCompileTime);
+  [[maybe_unused]] constexpr bool sn = detail::may_be_skinny(Rhs::ColsAtCompileTime);
+  detail::for_each_tile<Accumulate>(dst, lhs, rhs, [](auto acc, auto& d, const auto& l, const auto& r) {
+    detail::product_kernel<decltype(acc)::value, sm, sk, sn>(d, l, r);
+  });
+}
+
+template <class M>
+bool same_bits(const M& a, const M& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(typename M::Scalar) * std::size_t(a.size())) == 0;
+}
+
+// Dense<S, In, Out>'s three products (forward, input gradient, weight gradient; overwrite and
+// accumulate) over a batch of B columns of a wider matrix, through `tiled_product` and through
+// `typed_tiled_product`.
+template <class S, int In, int Out>
+void check_views_match_typed_products(Index B, Rng& rng) {
+  using W = Eigen::Matrix<S, Out, In>;
+  const W w_store = normal_matrix(Out, In, rng).cast<S>();
+  const Eigen::Map<const W> w(w_store.data());
+  const Eigen::Matrix<S, In, Eigen::Dynamic> x_all = normal_matrix(In, B + 3, rng).cast<S>();
+  const Eigen::Matrix<S, Out, Eigen::Dynamic> dy_all = normal_matrix(Out, B + 3, rng).cast<S>();
+  const auto x = x_all.middleCols(2, B);
+  const auto dy = dy_all.middleCols(1, B);
+  const Eigen::Matrix<S, Out, Eigen::Dynamic> y0 = normal_matrix(Out, B + 2, rng).cast<S>();
+  const Eigen::Matrix<S, In, Eigen::Dynamic> dx0 = normal_matrix(In, B + 2, rng).cast<S>();
+  const W dw0 = normal_matrix(Out, In, rng).cast<S>();
+  INFO("In = " << In << ", Out = " << Out << ", B = " << B << ", scalar of " << sizeof(S) << " bytes");
+  for (const bool accumulate : {false, true}) {
+    INFO("accumulate = " << accumulate);
+    Eigen::Matrix<S, Out, Eigen::Dynamic> y_view = y0, y_typed = y0;
+    Eigen::Matrix<S, In, Eigen::Dynamic> dx_view = dx0, dx_typed = dx0;
+    W dw_view = dw0, dw_typed = dw0;
+    auto yv = y_view.middleCols(1, B);
+    auto yt = y_typed.middleCols(1, B);
+    auto dxv = dx_view.middleCols(1, B);
+    auto dxt = dx_typed.middleCols(1, B);
+    Eigen::Map<W> dwv(dw_view.data()), dwt(dw_typed.data());
+    const auto products = [&](auto acc) {
+      constexpr bool A = decltype(acc)::value;
+      detail::tiled_product<A>(yv, w, x);
+      typed_tiled_product<A>(yt, w, x);
+      detail::tiled_product<A>(dxv, w.transpose(), dy);
+      typed_tiled_product<A>(dxt, w.transpose(), dy);
+      detail::tiled_product<A>(dwv, dy, x.transpose());
+      typed_tiled_product<A>(dwt, dy, x.transpose());
+    };
+    if (accumulate) products(std::true_type{});
+    else products(std::false_type{});
+    CHECK(same_bits(y_view, y_typed));
+    CHECK(same_bits(dx_view, dx_typed));
+    CHECK(same_bits(dw_view, dw_typed));
+    // And they are the products (the columns outside the block untouched).
+    const S tol = std::is_same_v<S, float> ? S(1e-4) : S(1e-12);
+    Eigen::Matrix<S, Out, Eigen::Dynamic> y_expected = w * x;
+    if (accumulate) y_expected += y0.middleCols(1, B);
+    CHECK(y_view.middleCols(1, B).isApprox(y_expected, tol));
+    CHECK(y_view.col(0) == y0.col(0));
+    CHECK(y_view.col(B + 1) == y0.col(B + 1));
+    W dw_expected = dy * x.transpose();
+    if (accumulate) dw_expected += dw0;
+    CHECK(dw_view.isApprox(dw_expected, tol));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("Dense's products through dynamic-size views equal the products on the layer's own types bit for bit",
+          "[nn][dense]") {
+  // The views (which let every layer shape share Eigen's kernels) must not change a single bit:
+  // the study's numbers were produced with the typed products. Layers of the study's networks:
+  // 4 and 12 inputs (the lazy product and GEMM forward), 3 outputs (a lazy input gradient over a
+  // compile-time depth of 3, which rounds differently on dynamic types), 1 output (row-major
+  // weights); and one wide enough to be tiled (depth 300 > 256). Each typed shape costs about
+  // 20 s of compile time, hence so few.
+  Rng rng(21);
+  for (const Index B : {Index(1), Index(3), Index(37), Index(256)}) {
+    check_views_match_typed_products<float, 4, 64>(B, rng);
+    check_views_match_typed_products<float, 12, 64>(B, rng);
+    check_views_match_typed_products<float, 64, 3>(B, rng);
+    check_views_match_typed_products<float, 64, 1>(B, rng);
+  }
+  check_views_match_typed_products<float, 300, 20>(700, rng);
 }

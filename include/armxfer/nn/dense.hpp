@@ -13,6 +13,7 @@
 /// that Eigen's packing buffers stay on the stack: a forward or backward pass allocates no heap
 /// memory whatever the batch size.
 #include <algorithm>
+#include <type_traits>
 #include <armxfer/core/types.hpp>
 #include <armxfer/core/random.hpp>
 #include <armxfer/nn/activation.hpp>
@@ -41,24 +42,33 @@ constexpr bool may_be_skinny(int compile_time_dim) noexcept {
   return compile_time_dim == Eigen::Dynamic || compile_time_dim <= skinny_product_dim;
 }
 
-/// `dst (+)= lhs * rhs` for one tile, with the kernel chosen by its shape. The compile-time
-/// sizes of the untiled operands (`M`, `K`, `N`) prune kernels that can never be chosen.
-template <bool Accumulate, int M, int K, int N, class Dst, class Lhs, class Rhs>
+/// `dst (+)= lhs * rhs` by the coefficient-based (lazy) product, for a depth of at most
+/// `skinny_product_dim`.
+template <bool Accumulate, class Dst, class Lhs, class Rhs>
+void lazy_product(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
+  if constexpr (Accumulate) {
+    dst.noalias() += lhs.lazyProduct(rhs);
+  } else {
+    dst.noalias() = lhs.lazyProduct(rhs);
+  }
+}
+
+/// `dst (+)= lhs * rhs` for one tile, with the kernel chosen by its shape. `SkinnyM`, `SkinnyK`
+/// and `SkinnyN`: whether the rows, the depth and the columns may be at most
+/// `skinny_product_dim` (from the untiled operands' compile-time sizes); kernels that can never
+/// be chosen are not instantiated.
+template <bool Accumulate, bool SkinnyM, bool SkinnyK, bool SkinnyN, class Dst, class Lhs, class Rhs>
 void product_kernel(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
   const Index m = lhs.rows();
   const Index k = lhs.cols();
   const Index n = rhs.cols();
-  if constexpr (may_be_skinny(K)) {
+  if constexpr (SkinnyK) {
     if (k <= skinny_product_dim) {
-      if constexpr (Accumulate) {
-        dst.noalias() += lhs.lazyProduct(rhs);
-      } else {
-        dst.noalias() = lhs.lazyProduct(rhs);
-      }
+      lazy_product<Accumulate>(dst, lhs, rhs);
       return;
     }
   }
-  if constexpr (may_be_skinny(M)) {
+  if constexpr (SkinnyM) {
     if (m <= skinny_product_dim) {
       for (Index i = 0; i < m; ++i) {
         if constexpr (Accumulate) {
@@ -70,7 +80,7 @@ void product_kernel(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
       return;
     }
   }
-  if constexpr (may_be_skinny(N)) {
+  if constexpr (SkinnyN) {
     if (n <= skinny_product_dim) {
       for (Index j = 0; j < n; ++j) {
         if constexpr (Accumulate) {
@@ -100,30 +110,55 @@ void for_each_chunk(Index cols, F&& f) {
   for (Index j0 = 0; j0 < cols; j0 += batch_chunk) f(j0, std::min(batch_chunk, cols - j0));
 }
 
-/// `dst (+)= lhs * rhs`, split into sub-products whose depth times rows and depth times columns
-/// are at most `gemm_tile_elements`, which bounds Eigen's packing buffers (`kc * mc`, `kc * nc`)
-/// and matrix-vector temporaries, so that they stay on the stack. With `Accumulate` false, `dst`
-/// is overwritten. `dst` must already have its final size and must not alias `lhs` or `rhs`.
-template <bool Accumulate, class Dst, class Lhs, class Rhs>
-void tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
-  using Scalar = typename Dst::Scalar;
-  constexpr int M = Lhs::RowsAtCompileTime;
-  constexpr int K = Lhs::ColsAtCompileTime;
-  constexpr int N = Rhs::ColsAtCompileTime;
-  constexpr Index budget = gemm_tile_elements<Scalar>;
+/// Whether `Xpr` is stored in memory with unit inner stride (a matrix, a map, a block or a
+/// transpose of one), so that `view` can show it as a strided map.
+template <class Xpr>
+inline constexpr bool viewable =
+    (int(Eigen::internal::traits<Xpr>::Flags) & Eigen::DirectAccessBit) != 0 && Xpr::InnerStrideAtCompileTime == 1;
+
+/// The compile-time size a `view` gives to a dimension of compile-time size `n`: Eigen picks a
+/// product's kernel by whether each size is 1, small (below `EIGEN_CACHEFRIENDLY_PRODUCT_THRESHOLD`)
+/// or large (or dynamic), so small sizes are kept and large ones become `Eigen::Dynamic`.
+constexpr int view_size(int n) noexcept {
+  return n != Eigen::Dynamic && n < EIGEN_CACHEFRIENDLY_PRODUCT_THRESHOLD ? n : Eigen::Dynamic;
+}
+
+/// The same memory as the `viewable` expression `x` (read-only where `x` is), as a strided map in
+/// `x`'s storage order whose compile-time sizes are `view_size` of `x`'s, except the product's
+/// depth (`KeepRows`, `KeepCols`), which keeps its own: it fixes the order in which Eigen sums a
+/// dot product (what a product with one row and one column at run time becomes). The products of
+/// `tiled_product` run on such views, so that layers of different shapes share Eigen's kernels.
+template <bool KeepRows, bool KeepCols, class Xpr>
+auto view(Xpr& x) {
+  using Plain = std::remove_const_t<Xpr>;
+  constexpr int rows = KeepRows ? int(Plain::RowsAtCompileTime) : view_size(Plain::RowsAtCompileTime);
+  constexpr int cols = KeepCols ? int(Plain::ColsAtCompileTime) : view_size(Plain::ColsAtCompileTime);
+  // Eigen stores a compile-time row vector row-major and a column vector column-major.
+  constexpr int order = (rows == 1 && cols != 1)   ? Eigen::RowMajor
+                        : (cols == 1 && rows != 1) ? Eigen::ColMajor
+                        : (int(Plain::Flags) & Eigen::RowMajorBit) ? Eigen::RowMajor
+                                                                   : Eigen::ColMajor;
+  using Matrix = Eigen::Matrix<typename Plain::Scalar, rows, cols, order>;
+  constexpr bool read_only =
+      std::is_const_v<Xpr> || (int(Eigen::internal::traits<Plain>::Flags) & Eigen::LvalueBit) == 0;
+  using Map = Eigen::Map<std::conditional_t<read_only, const Matrix, Matrix>, 0, Eigen::OuterStride<>>;
+  return Map(x.data(), x.rows(), x.cols(), Eigen::OuterStride<>(x.outerStride()));
+}
+
+/// Calls `kernel(accumulate, dst_tile, lhs_tile, rhs_tile)` (`accumulate` a `std::bool_constant`)
+/// for the sub-products of `dst (+)= lhs * rhs` whose depth times rows and depth times columns are
+/// at most `gemm_tile_elements`: one call with the whole operands when they fit.
+template <bool Accumulate, class Dst, class Lhs, class Rhs, class Kernel>
+void for_each_tile(Dst& dst, const Lhs& lhs, const Rhs& rhs, Kernel&& kernel) {
+  constexpr Index budget = gemm_tile_elements<typename Dst::Scalar>;
   const Index m = lhs.rows();
   const Index k = lhs.cols();
   const Index n = rhs.cols();
-  if (m == 0 || n == 0) return;
-  if (k == 0) {
-    if constexpr (!Accumulate) dst.setZero();
-    return;
-  }
   const Index kt = std::min<Index>(k, 256);
   const Index mt = std::max<Index>(1, std::min<Index>(m, budget / kt));
   const Index nt = std::max<Index>(1, std::min<Index>(n, budget / kt));
   if (kt == k && mt == m && nt == n) {  // one product: the common case for small layers
-    product_kernel<Accumulate, M, K, N>(dst, lhs, rhs);
+    kernel(std::bool_constant<Accumulate>{}, dst, lhs, rhs);
     return;
   }
   for (Index k0 = 0; k0 < k; k0 += kt) {
@@ -132,15 +167,62 @@ void tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
       const Index nn = std::min(nt, n - j0);
       for (Index i0 = 0; i0 < m; i0 += mt) {
         const Index mm = std::min(mt, m - i0);
+        auto d = dst.block(i0, j0, mm, nn);
         if (Accumulate || k0 > 0) {
-          product_kernel<true, M, K, N>(dst.block(i0, j0, mm, nn), lhs.block(i0, k0, mm, kk),
-                                        rhs.block(k0, j0, kk, nn));
+          kernel(std::true_type{}, d, lhs.block(i0, k0, mm, kk), rhs.block(k0, j0, kk, nn));
         } else {
-          product_kernel<false, M, K, N>(dst.block(i0, j0, mm, nn), lhs.block(i0, k0, mm, kk),
-                                         rhs.block(k0, j0, kk, nn));
+          kernel(std::false_type{}, d, lhs.block(i0, k0, mm, kk), rhs.block(k0, j0, kk, nn));
         }
       }
     }
+  }
+}
+
+/// `dst (+)= lhs * rhs`, split into sub-products (`for_each_tile`) that bound Eigen's packing
+/// buffers (`kc * mc`, `kc * nc`) and matrix-vector temporaries, so that they stay on the stack.
+/// With `Accumulate` false, `dst` is overwritten. `dst` must already have its final size and must
+/// not alias `lhs` or `rhs`.
+///
+/// Compile time: where all three operands are in memory (matrices, maps, blocks, transposes) and
+/// `rhs` is not a compile-time column, the matrix-vector and matrix-matrix products run on
+/// `view`s, which keep only the sizes that choose Eigen's kernels and the order of its sums (the
+/// depth, and sizes below 8), so layers of different shapes share Eigen's kernels. Eigen's
+/// blocking and loops depend on the run-time sizes, so the numbers are the same bit for bit as on
+/// the operands' own types (tested). The lazy product keeps the operands' own types: its unrolled
+/// sums depend on more than the depth.
+template <bool Accumulate, class Dst, class Lhs, class Rhs>
+void tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
+  [[maybe_unused]] constexpr bool sm = may_be_skinny(Lhs::RowsAtCompileTime);
+  [[maybe_unused]] constexpr bool sk = may_be_skinny(Lhs::ColsAtCompileTime);
+  [[maybe_unused]] constexpr bool sn = may_be_skinny(Rhs::ColsAtCompileTime);
+  const Index m = lhs.rows();
+  const Index k = lhs.cols();
+  const Index n = rhs.cols();
+  if (m == 0 || n == 0) return;
+  if (k == 0) {
+    if constexpr (!Accumulate) dst.setZero();
+    return;
+  }
+  if constexpr (Rhs::ColsAtCompileTime != 1 && viewable<Dst> && viewable<Lhs> && viewable<Rhs>) {
+    if constexpr (sk) {
+      if (k <= skinny_product_dim) {
+        for_each_tile<Accumulate>(dst, lhs, rhs, [](auto acc, auto& d, const auto& l, const auto& r) {
+          lazy_product<decltype(acc)::value>(d, l, r);
+        });
+        return;
+      }
+    }
+    auto dst_view = view<false, false>(dst);
+    for_each_tile<Accumulate>(dst_view, view<false, true>(lhs), view<true, false>(rhs),
+                              [](auto acc, auto& d, const auto& l, const auto& r) {
+                                // A tile's block has run-time sizes, as on the operands' own types.
+                                product_kernel<decltype(acc)::value, sm, false, sn>(
+                                    view<false, false>(d), view<false, true>(l), view<true, false>(r));
+                              });
+  } else {
+    for_each_tile<Accumulate>(dst, lhs, rhs, [](auto acc, auto& d, const auto& l, const auto& r) {
+      product_kernel<decltype(acc)::value, sm, sk, sn>(d, l, r);
+    });
   }
 }
 
