@@ -164,7 +164,8 @@ TEST_CASE("backward accumulates into grads() and checks the batch", "[nn][mlp]")
   CHECK_THROWS_AS(net.forward(Eigen::MatrixXd::Ones(4, 3)), std::invalid_argument);
 }
 
-TEST_CASE("backward_input is backward's input gradient bit for bit and leaves grads() alone", "[nn][mlp]") {
+TEST_CASE("backward_input and backward_params are backward's input and parameter gradients bit for bit",
+          "[nn][mlp]") {
   using Net = Mlp<5, 64, 64, 3>;
   Rng rng(52);
   Net net(rng);
@@ -173,40 +174,29 @@ TEST_CASE("backward_input is backward's input gradient bit for bit and leaves gr
     CAPTURE(B);
     const Eigen::MatrixXf x = normal_matrix(5, B, rng).cast<float>();
     const Eigen::MatrixXf d = normal_matrix(3, B, rng).cast<float>();
-    Net a = net, b = net;
-    a.forward(x);
-    a.zero_grad();
-    const Eigen::MatrixXf full = a.backward(d);
-    b.forward(x);
-    b.grads().setConstant(7.0f);  // must stay untouched
-    const Eigen::MatrixXf only = b.backward_input(d);
-    CHECK((only.array() == full.array()).all());
-    CHECK((b.input_grad().array() == full.array()).all());
-    CHECK((b.grads().array() == 7.0f).all());
-    CHECK_THROWS_AS(b.backward_input(Eigen::MatrixXf::Ones(3, B + 1)), std::invalid_argument);
-    CHECK_THROWS_AS(b.backward_input(Eigen::MatrixXf::Ones(2, B)), std::invalid_argument);
-  }
-}
-
-TEST_CASE("backward_params accumulates backward's parameter gradients bit for bit", "[nn][mlp]") {
-  using Net = Mlp<5, 64, 64, 3>;
-  Rng rng(53);
-  Net net(rng);
-  for (const Index B : {Index(1), Index(37), Index(256), Index(1000)}) {
-    CAPTURE(B);
-    const Eigen::MatrixXf x = normal_matrix(5, B, rng).cast<float>();
-    const Eigen::MatrixXf d = normal_matrix(3, B, rng).cast<float>();
-    Net a = net, b = net;
     const Eigen::VectorXf start = normal_matrix(Net::num_params, 1, rng).cast<float>();
-    a.grads() = start;  // both accumulate onto the same gradient
-    b.grads() = start;
-    a.forward(x);
-    a.backward(d);
-    b.forward(x);
-    b.backward_params(d);
-    CHECK((b.grads().array() == a.grads().array()).all());
-    CHECK_FALSE((b.grads().array() == start.array()).all());
-    CHECK_THROWS_AS(b.backward_params(Eigen::MatrixXf::Ones(3, B + 1)), std::invalid_argument);
+    Net full = net, input = net, params = net;
+    full.grads() = start;  // backward and backward_params accumulate onto the same gradient
+    full.forward(x);
+    const Eigen::MatrixXf dx = full.backward(d);
+
+    // backward_input: the same input gradient, grads() untouched.
+    input.forward(x);
+    input.grads().setConstant(7.0f);
+    const Eigen::MatrixXf only = input.backward_input(d);
+    CHECK((only.array() == dx.array()).all());
+    CHECK((input.input_grad().array() == dx.array()).all());
+    CHECK((input.grads().array() == 7.0f).all());
+    CHECK_THROWS_AS(input.backward_input(Eigen::MatrixXf::Ones(3, B + 1)), std::invalid_argument);
+    CHECK_THROWS_AS(input.backward_input(Eigen::MatrixXf::Ones(2, B)), std::invalid_argument);
+
+    // backward_params: the same accumulated parameter gradient.
+    params.grads() = start;
+    params.forward(x);
+    params.backward_params(d);
+    CHECK((params.grads().array() == full.grads().array()).all());
+    CHECK_FALSE((params.grads().array() == start.array()).all());
+    CHECK_THROWS_AS(params.backward_params(Eigen::MatrixXf::Ones(3, B + 1)), std::invalid_argument);
   }
 }
 
