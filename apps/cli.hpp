@@ -113,8 +113,11 @@ int eval(const Args& a) {
       .field("success_rate", s.success_rate)
       .field("mean_return", s.mean_return)
       .field("mean_final_distance", s.mean_final_distance)
-      .field("mean_length", s.mean_length)
-      .end_object();
+      .field("mean_length", s.mean_length);
+  std::vector<int> failed;  // episode k ran from seed VecEnv::episode_seed(eval_seed, k, 0)
+  for (std::size_t k = 0; k < s.successes.size(); ++k)
+    if (!s.successes[k]) failed.push_back(int(k));
+  w.field("failed_episodes", failed).end_object();
   std::cout << w.str() << "\n";
   return 0;
 }

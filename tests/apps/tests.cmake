@@ -1,0 +1,7 @@
+# Tests of the `armxfer` command-line program's own commands (LABELS apps). Included by
+# tests/CMakeLists.txt.
+if(TARGET armxfer_cli)
+  add_test(NAME apps/eval_lists_failed_episodes
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_eval.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/cli-eval-test)
+  set_tests_properties(apps/eval_lists_failed_episodes PROPERTIES LABELS apps TIMEOUT 120)
+endif()
