@@ -107,11 +107,21 @@ struct StudyConfig {
     return c;
   }
 
-  /// The `--quick` PPO settings: the defaults with 64-step rollouts and 4 epochs, a quarter of the
+  /// The study's PPO settings: the library defaults without the entropy bonus (`ent_coef = 0`),
+  /// the setting every published study table was measured with (README, "Results of the default
+  /// study"; the bonus became the default in session 18, README, "The entropy bonus");
+  /// `--set ppo.ent_coef=0.01` runs the study with the library default.
+  static PPOConfig ppo() {
+    PPOConfig p;
+    p.ent_coef = 0;
+    return p;
+  }
+
+  /// The `--quick` PPO settings: `ppo()` with 64-step rollouts and 4 epochs, a quarter of the
   /// default batch and two thirds of its update per step, so the smoke run stays within 2 minutes. (The
   /// defaults, 256 steps and 6 epochs, are the reliable ones: README, "PPO".)
   static PPOConfig quick_ppo() {
-    PPOConfig p;
+    PPOConfig p = ppo();
     p.n_steps = 64;
     p.epochs = 4;
     return p;
@@ -242,7 +252,7 @@ class Study {
 
   Study(const StudyArgs& a)
       : args_(a), cfg_(a.quick ? StudyConfig::quick() : StudyConfig{}),
-        ppo_(a.quick ? StudyConfig::quick_ppo() : PPOConfig{}) {
+        ppo_(a.quick ? StudyConfig::quick_ppo() : StudyConfig::ppo()) {
     for (const auto& o : a.overrides) {
       const auto [key, value] = split_override(o);
       if (key.rfind("study.", 0) != 0 && key.rfind("ppo.", 0) != 0 && key.rfind("mapping.", 0) != 0)

@@ -90,7 +90,8 @@ PPOConfig probe_config(std::int64_t steps) {
   PPOConfig c;
   c.num_envs = 16;
   c.n_steps = 8;
-  c.epochs = 4;  // the probes' budgets were measured at 4 epochs
+  c.epochs = 4;    // the probes' budgets were measured at 4 epochs
+  c.ent_coef = 0;  // and without an entropy bonus
   c.minibatch_size = 32;
   c.total_timesteps = steps;
   c.normalize_obs = false;  // read the critic on raw observations

@@ -3,12 +3,14 @@
 
 namespace {
 using namespace unn_test;
-// The defaults but for 64-step rollouts and 4 epochs: the configuration the bounds below were
-// measured at (the defaults' 256 steps x 6 epochs cost about 1.4 times as much per step).
+// The defaults but for 64-step rollouts, 4 epochs and no entropy bonus: the configuration the
+// bounds below were measured at (the defaults' 256 steps x 6 epochs cost about 1.4 times as much
+// per step).
 PPOConfig measured_config() {
   PPOConfig cfg;
   cfg.n_steps = 64;
   cfg.epochs = 4;
+  cfg.ent_coef = 0;
   return cfg;
 }
 // The source UNN of the learning tests, trained once (fixed seed and budget).

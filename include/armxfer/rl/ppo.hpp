@@ -47,7 +47,7 @@ struct PPOConfig {
   double gae_lambda = 0.95;       ///< GAE lambda.
   double clip_coef = 0.2;         ///< Surrogate clipping range epsilon.
   bool clip_vloss = false;        ///< Clip the value loss around the old values (by clip_coef).
-  double ent_coef = 0.0;          ///< Entropy bonus weight.
+  double ent_coef = 0.01;         ///< Entropy bonus weight (0.01: the std stays near 0.35 instead of collapsing to 0.07; 2-DoF Reach 97-98% -> 98-99% and 2-DoF Push 93-94% -> 95.5-96% on seeds 1-3; 0.02 costs Push; README, "The entropy bonus").
   double vf_coef = 0.5;           ///< Value loss weight.
   double max_grad_norm = 0.5;     ///< Gradient-norm clip, applied to the policy and to the critic separately.
   double target_kl = 0.0;         ///< Stop the epochs early when approx KL exceeds this (<= 0: off).
