@@ -109,18 +109,6 @@ TEST_CASE("Dense tiles large products without changing the result", "[nn][dense]
 
 namespace {
 
-// The products of `detail::tiled_product` on the operands' own (compile-time sized) types: the
-// same tiles and kernel choices, without the dynamic-size views.
-template <bool Accumulate, class Dst, class Lhs, class Rhs>
-void typed_tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
-  [[maybe_unused]] constexpr bool sm = detail::may_be_skinny(Lhs::RowsAtCompileTime);
-  [[maybe_unused]] constexpr bool sk = detail::may_be_skinny(Lhs::ColsAtCompileTime);
-  [[maybe_unused]] constexpr bool sn = detail::may_be_skinny(Rhs::ColsAtCompileTime);
-  detail::for_each_tile<Accumulate>(dst, lhs, rhs, [](auto acc, auto& d, const auto& l, const auto& r) {
-    detail::product_kernel<decltype(acc)::value, sm, sk, sn>(d, l, r);
-  });
-}
-
 template <class M>
 bool same_bits(const M& a, const M& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() &&
@@ -129,7 +117,7 @@ bool same_bits(const M& a, const M& b) {
 
 // Dense<S, In, Out>'s three products (forward, input gradient, weight gradient; overwrite and
 // accumulate) over a batch of B columns of a wider matrix, through `tiled_product` and through
-// `typed_tiled_product`.
+// `detail::typed_tiled_product`.
 template <class S, int In, int Out>
 void check_views_match_typed_products(Index B, Rng& rng) {
   using W = Eigen::Matrix<S, Out, In>;
@@ -156,11 +144,11 @@ void check_views_match_typed_products(Index B, Rng& rng) {
     const auto products = [&](auto acc) {
       constexpr bool A = decltype(acc)::value;
       detail::tiled_product<A>(yv, w, x);
-      typed_tiled_product<A>(yt, w, x);
+      detail::typed_tiled_product<A>(yt, w, x);
       detail::tiled_product<A>(dxv, w.transpose(), dy);
-      typed_tiled_product<A>(dxt, w.transpose(), dy);
+      detail::typed_tiled_product<A>(dxt, w.transpose(), dy);
       detail::tiled_product<A>(dwv, dy, x.transpose());
-      typed_tiled_product<A>(dwt, dy, x.transpose());
+      detail::typed_tiled_product<A>(dwt, dy, x.transpose());
     };
     if (accumulate) products(std::true_type{});
     else products(std::false_type{});

@@ -178,6 +178,19 @@ void for_each_tile(Dst& dst, const Lhs& lhs, const Rhs& rhs, Kernel&& kernel) {
   }
 }
 
+/// `tiled_product`'s tiles and kernels on the operands' own (compile-time sized) types, without
+/// the views: its path for operands that are not in memory or a compile-time column, and the
+/// reference its views are tested against bit for bit.
+template <bool Accumulate, class Dst, class Lhs, class Rhs>
+void typed_tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
+  [[maybe_unused]] constexpr bool sm = may_be_skinny(Lhs::RowsAtCompileTime);  // GCC sees no use in
+  [[maybe_unused]] constexpr bool sk = may_be_skinny(Lhs::ColsAtCompileTime);  // a lambda's template
+  [[maybe_unused]] constexpr bool sn = may_be_skinny(Rhs::ColsAtCompileTime);  // arguments
+  for_each_tile<Accumulate>(dst, lhs, rhs, [](auto acc, auto& d, const auto& l, const auto& r) {
+    product_kernel<decltype(acc)::value, sm, sk, sn>(d, l, r);
+  });
+}
+
 /// `dst (+)= lhs * rhs`, split into sub-products (`for_each_tile`) that bound Eigen's packing
 /// buffers (`kc * mc`, `kc * nc`) and matrix-vector temporaries, so that they stay on the stack.
 /// With `Accumulate` false, `dst` is overwritten. `dst` must already have its final size and must
@@ -192,9 +205,6 @@ void for_each_tile(Dst& dst, const Lhs& lhs, const Rhs& rhs, Kernel&& kernel) {
 /// sums depend on more than the depth.
 template <bool Accumulate, class Dst, class Lhs, class Rhs>
 void tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
-  [[maybe_unused]] constexpr bool sm = may_be_skinny(Lhs::RowsAtCompileTime);
-  [[maybe_unused]] constexpr bool sk = may_be_skinny(Lhs::ColsAtCompileTime);
-  [[maybe_unused]] constexpr bool sn = may_be_skinny(Rhs::ColsAtCompileTime);
   const Index m = lhs.rows();
   const Index k = lhs.cols();
   const Index n = rhs.cols();
@@ -204,7 +214,9 @@ void tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
     return;
   }
   if constexpr (Rhs::ColsAtCompileTime != 1 && viewable<Dst> && viewable<Lhs> && viewable<Rhs>) {
-    if constexpr (sk) {
+    constexpr bool sm = may_be_skinny(Lhs::RowsAtCompileTime);
+    constexpr bool sn = may_be_skinny(Rhs::ColsAtCompileTime);
+    if constexpr (may_be_skinny(Lhs::ColsAtCompileTime)) {
       if (k <= skinny_product_dim) {
         for_each_tile<Accumulate>(dst, lhs, rhs, [](auto acc, auto& d, const auto& l, const auto& r) {
           lazy_product<decltype(acc)::value>(d, l, r);
@@ -220,9 +232,7 @@ void tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
                                     view<false, false>(d), view<false, true>(l), view<true, false>(r));
                               });
   } else {
-    for_each_tile<Accumulate>(dst, lhs, rhs, [](auto acc, auto& d, const auto& l, const auto& r) {
-      product_kernel<decltype(acc)::value, sm, sk, sn>(d, l, r);
-    });
+    typed_tiled_product<Accumulate>(dst, lhs, rhs);
   }
 }
 
