@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   study->add_flag("--quick", p.study.quick, "small budgets (about 2 minutes): checks the pipeline");
   study->add_option("--name", p.study.name, "results/<name>/ (default: default, or quick with --quick)");
   study->add_option("--out", p.study.out, "results root directory");
-  study->add_option("--set", p.study.overrides, "override, e.g. --set study.seeds=3 --set ppo.learning_rate=3e-4 --set mapping.epochs=20");
+  study->add_option("--set", p.study.overrides, "override, e.g. --set study.seeds=3 --set ppo.learning_rate=3e-4 --set study.mapping_epochs=20");
   study->add_flag("--quiet", p.study.quiet, "no progress line");
   auto* rec = app.add_subcommand("record", "record aligned Reach trajectories of two trained policies");
   add_pair(rec);
