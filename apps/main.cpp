@@ -69,6 +69,10 @@ int main(int argc, char** argv) {
   study->add_option("--out", p.study.out, "results root directory");
   study->add_option("--set", p.study.overrides, "override, e.g. --set study.seeds=3 --set ppo.learning_rate=3e-4 --set study.mapping_epochs=20");
   study->add_flag("--quiet", p.study.quiet, "no progress line");
+  study->add_flag("--plan", p.study.plan,
+                  "print the plan and exit, running and writing nothing: a '#' summary line; 'stage NAME KEY cached|run "
+                  "AFTER' per stage (KEY: the hash in its folder name stages/NAME-KEY; AFTER: the stages it waits for, "
+                  "comma-separated, or -); then 'set KEY=VALUE' for every key --set accepts, with the value the study uses");
   auto* rec = app.add_subcommand("record", "record aligned Reach trajectories of two trained policies");
   add_pair(rec);
   rec->add_option("--source-checkpoint", p.source_checkpoint, "source-arm Reach checkpoint")->required()->check(CLI::ExistingFile);

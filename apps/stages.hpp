@@ -82,6 +82,8 @@ struct StageTask {
   std::vector<std::size_t> deps;
   std::function<void()> fn;
   std::int64_t planned_steps = 0;  // environment steps it will run (0 if cached)
+  std::string key;                 // the stage's key (16 hex digits)
+  bool cached = false;             // finished by an earlier run: `fn` does nothing
 };
 
 /// Progress shared by the running tasks and the display.

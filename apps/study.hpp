@@ -192,6 +192,7 @@ struct StudyArgs {
   std::filesystem::path out = "results";
   bool quick = false;
   bool quiet = false;
+  bool plan = false;                   // print the stages and the resolved settings, run nothing
   std::vector<std::string> overrides;  // study.*, ppo.*, mapping.*
 };
 
@@ -278,6 +279,7 @@ class Study {
 
   int run() {
     namespace fs = std::filesystem;
+    if (args_.plan) return print_plan();
     fs::create_directories(stages_);
     write_config();
     const auto t0 = std::chrono::steady_clock::now();
@@ -426,7 +428,8 @@ class Study {
       const bool done = st.done();
       cached_ += done;
       if (!done) prog.planned += steps;
-      tasks.push_back({st.name, std::move(deps), done ? std::function<void()>([] {}) : std::move(fn), done ? 0 : steps});
+      tasks.push_back({st.name, std::move(deps), done ? std::function<void()>([] {}) : std::move(fn), done ? 0 : steps,
+                       st.key, done});
       return tasks.size() - 1;
     };
     std::vector<std::size_t> push_src_idx, scratch_idx, unn_reach_idx, unn_push_idx;
@@ -496,6 +499,30 @@ class Study {
           });
         }
     }
+  }
+
+  /// `--plan`: the plan of this run on stdout, nothing run and nothing written (not even the
+  /// results directory). A `#` summary line; `stage NAME KEY cached|run AFTER` per stage in
+  /// scheduling order (AFTER: the stages it waits for, comma-separated, `-` for none); then
+  /// `set KEY=VALUE` for every key `--set` accepts, with the value the study uses.
+  int print_plan() {
+    std::vector<StageTask> tasks;
+    Progress prog;
+    plan(tasks, prog);
+    std::printf("# study %s: %d -> %d DoF, %d seeds, %zu stages (%d cached), %.1fM env steps to run\n",
+                dir_.string().c_str(), N, M, cfg_.seeds, tasks.size(), cached_, double(prog.planned) / 1e6);
+    for (const StageTask& t : tasks) {
+      std::string after;
+      for (std::size_t d : t.deps) after += (after.empty() ? "" : ",") + tasks[d].name;
+      std::printf("stage %s %s %s %s\n", t.name.c_str(), t.key.c_str(), t.cached ? "cached" : "run",
+                  after.empty() ? "-" : after.c_str());
+    }
+    KeyValues settings = to_key_values(cfg_, "study");
+    for (auto& kv : to_key_values(ppo_, "ppo")) settings.push_back(std::move(kv));
+    for (auto& kv : to_key_values(mapping_, "mapping")) settings.push_back(std::move(kv));
+    for (const auto& [k, v] : settings) std::printf("set %s=%s\n", k.c_str(), v.c_str());
+    std::fflush(stdout);
+    return 0;
   }
 
   // ---- stages ---------------------------------------------------------------------------------
