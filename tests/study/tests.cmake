@@ -1,6 +1,6 @@
 # Tests of `armxfer study` (LABELS study): the --quick study's outputs and numbers, its report in
-# headless Chromium, the stage cache, a kill -9 in the middle of a run, and the refusal of a bad
-# configuration. Included by
+# headless Chromium, the stage cache, a kill -9 in the middle of a run, the refusal of a bad
+# configuration, and the stage keys that --plan prints. Included by
 # tests/CMakeLists.txt after tests/eval/tests.cmake (alphabetical), which defines
 # armxfer_add_html_check.
 if(TARGET armxfer_cli)
@@ -16,4 +16,7 @@ if(TARGET armxfer_cli)
   add_test(NAME study/bad_config_refused
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/bad_config.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/study-bad-config)
   set_tests_properties(study/bad_config_refused PROPERTIES LABELS study TIMEOUT 600)
+  add_test(NAME study/plan_stage_keys
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/stage_keys.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/study-stage-keys)
+  set_tests_properties(study/plan_stage_keys PROPERTIES LABELS study TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
