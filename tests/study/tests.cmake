@@ -12,7 +12,7 @@ if(TARGET armxfer_cli)
   armxfer_add_html_check(study/report_html_chromium ${_study_dir}/quick/report.html study_quick_report LABELS study)
   add_test(NAME study/kill_resume_identical
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/kill_resume.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/study-kill)
-  set_tests_properties(study/kill_resume_identical PROPERTIES LABELS study TIMEOUT 900 RUN_SERIAL TRUE)
+  set_tests_properties(study/kill_resume_identical PROPERTIES LABELS study TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
   add_test(NAME study/bad_config_refused
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/bad_config.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/study-bad-config)
   set_tests_properties(study/bad_config_refused PROPERTIES LABELS study TIMEOUT 600)
