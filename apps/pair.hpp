@@ -28,6 +28,12 @@ template <int N, int M>
 int record(const PairArgs& a) {
   using S = typename Types<N, Task<Reach>>::Policy;
   using D = typename Types<M, Task<Reach>>::Policy;
+  // Both outputs are written at the end, the dataset first: refuse a missing directory of either
+  // before anything is written, so a refused command leaves no dataset without its CSV.
+  for (const auto& f : {a.out, a.csv})
+    if (!f.empty() && !f.parent_path().empty() && !std::filesystem::is_directory(f.parent_path()))
+      throw std::invalid_argument(concat("cannot write ", f.string(), ": directory ", f.parent_path().string(),
+                                         " does not exist"));
   auto cs = load_checkpoint<S, typename Types<N, Task<Reach>>::Critic, Env<PlanarArm<N>, Task<Reach>>>(a.source_checkpoint);
   auto cd = load_checkpoint<D, typename Types<M, Task<Reach>>::Critic, Env<PlanarArm<M>, Task<Reach>>>(a.target_checkpoint);
   S ps = cs.ppo.policy();
