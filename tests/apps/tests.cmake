@@ -4,4 +4,7 @@ if(TARGET armxfer_cli)
   add_test(NAME apps/eval_lists_failed_episodes
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_eval.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/cli-eval-test)
   set_tests_properties(apps/eval_lists_failed_episodes PROPERTIES LABELS apps TIMEOUT 120)
+  add_test(NAME apps/commands_refuse_bad_input
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_refusals.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/cli-refusals-test)
+  set_tests_properties(apps/commands_refuse_bad_input PROPERTIES LABELS apps TIMEOUT 300)
 endif()
