@@ -7,4 +7,7 @@ if(TARGET armxfer_cli)
   add_test(NAME apps/commands_refuse_bad_input
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_refusals.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/cli-refusals-test)
   set_tests_properties(apps/commands_refuse_bad_input PROPERTIES LABELS apps TIMEOUT 300)
+  add_test(NAME apps/render_writes_svg
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_render.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/cli-render-test)
+  set_tests_properties(apps/render_writes_svg PROPERTIES LABELS apps TIMEOUT 180 SKIP_RETURN_CODE 77)
 endif()
