@@ -18,7 +18,14 @@ foreach(layer ${ARMXFER_TEST_LAYERS})
     target_compile_definitions(test_${layer} PRIVATE ARMXFER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                ARMXFER_BINARY_DIR="${PROJECT_BINARY_DIR}")
     add_dependencies(armxfer_tests test_${layer})
-    catch_discover_tests(test_${layer} TEST_PREFIX "${layer}/" PROPERTIES LABELS ${layer})
+    # -w NoTests: an entry whose name matches no case fails instead of passing with nothing run.
+    catch_discover_tests(test_${layer} TEST_PREFIX "${layer}/" EXTRA_ARGS -w NoTests PROPERTIES LABELS ${layer})
+    # ... and the entries are exactly the cases the binary lists.
+    add_test(NAME ${layer}/every_case_registered
+             COMMAND "${CMAKE_COMMAND}" "-DEXE=$<TARGET_FILE:test_${layer}>" "-DPREFIX=${layer}/"
+                     "-DCTEST=${CMAKE_CTEST_COMMAND}" "-DBINARY_DIR=${PROJECT_BINARY_DIR}"
+                     -P "${CMAKE_CURRENT_SOURCE_DIR}/catch_case_count.cmake")
+    set_tests_properties(${layer}/every_case_registered PROPERTIES LABELS ${layer} TIMEOUT 60)
   endif()
 endforeach()
 

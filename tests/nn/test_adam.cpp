@@ -97,7 +97,7 @@ TEST_CASE("Adam refuses non-finite gradients without changing anything", "[nn][a
   CHECK_THROWS_AS(adam.step(wrong, wrong), std::invalid_argument);
 }
 
-TEST_CASE("Adam's state round-trips for checkpoints; a zero lr only advances t", "[nn][adam]") {
+TEST_CASE("Adam's state round-trips for checkpoints, and a zero lr only advances t", "[nn][adam]") {
   Rng rng(93);
   const Index n = 8;
   Adam<double> a(n);

@@ -217,7 +217,7 @@ TEST_CASE("TransferChainNet computes what Transferred::act computes (batched and
   CHECK_FALSE(ft.normalize_input);
 }
 
-TEST_CASE("PPO fine-tunes the chain unchanged; a frozen source policy or mapping stays bit-identical", "[transfer][finetune]") {
+TEST_CASE("PPO fine-tunes the chain unchanged, and a frozen source policy or mapping stays bit-identical", "[transfer][finetune]") {
   using E3 = Env<PlanarArm<3>, Task<Reach>>;
   using Net = Mlp<4, 16, 16, 2>;
   using Critic = BasicMlp<float, Tanh, E3::obs_dim, 16, 16, 1>;

@@ -76,7 +76,7 @@ TEST_CASE("Mapping loss gradient matches finite differences (all terms, conditio
   CHECK(r5.passed(1e-5));
 }
 
-TEST_CASE("Mapping loss: columns with pair_mask 0 carry only the kinematic terms; pair terms are means over pairs",
+TEST_CASE("Mapping loss: columns with pair_mask 0 carry only the kinematic terms, and pair terms are means over pairs",
           "[transfer][mapping][gradient]") {
   MappingConfig cfg;
   cfg.w_cycle = 0.7;

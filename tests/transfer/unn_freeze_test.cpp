@@ -38,7 +38,7 @@ TEST_CASE("PPO with a frozen task module leaves it bit-identical and trains the 
                before.segment(Unn3::task_module_offset, Unn3::num_task_module_params).array()).all());
 }
 
-TEST_CASE("make_unn_target copies and freezes the task module; compose_unn combines modules", "[unn]") {
+TEST_CASE("make_unn_target copies and freezes the task module, and compose_unn combines modules", "[unn]") {
   Rng rng(8);
   GaussianPolicy<Unn2> src;
   src.net.init_orthogonal(rng, std::numbers::sqrt2_v<float>, 0.01f);

@@ -125,7 +125,7 @@ TEST_CASE("UnnNet gradient through PPO's loss (Gaussian log-prob, clipped surrog
   CHECK(r.passed(1e-5));
 }
 
-TEST_CASE("UnnNet: batched and single-sample passes agree; copies and moves keep their own buffers", "[unn]") {
+TEST_CASE("UnnNet: batched and single-sample passes agree, and copies and moves keep their own buffers", "[unn]") {
   Rng rng(7);
   Unn3 net(rng, std::numbers::sqrt2_v<float>, 1.0f);
   Eigen::Matrix<float, 5, Eigen::Dynamic> x = Eigen::Matrix<float, 5, Eigen::Dynamic>::Random(5, 9);
