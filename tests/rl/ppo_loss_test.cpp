@@ -37,7 +37,7 @@ Problem make_problem(const Actor& actor, const Eigen::Vector2d& log_std, int m, 
 }
 }  // namespace
 
-TEST_CASE("the PPO loss gradient matches finite differences (policy, log_std and value)", "[rl]") {
+TEST_CASE("the PPO loss gradient matches finite differences (policy, log_std, value and entropy)", "[rl]") {
   for (bool clip_vloss : {false, true}) {
     Rng rng(clip_vloss ? 2 : 1);
     Actor actor(rng, std::sqrt(2.0), 0.5);
@@ -48,6 +48,7 @@ TEST_CASE("the PPO loss gradient matches finite differences (policy, log_std and
     PPOConfig cfg;
     cfg.clip_vloss = clip_vloss;
     cfg.clip_coef = 0.2;
+    cfg.ent_coef = 0.2;  // large, so that a wrong entropy gradient stands out in log_std's
     auto loss_of = [&](const Actor& a, const Critic& c, const Eigen::Vector2d& ls) {
       Actor a2 = a;
       Critic c2 = c;
@@ -55,7 +56,7 @@ TEST_CASE("the PPO loss gradient matches finite differences (policy, log_std and
       Eigen::Matrix<double, 2, Eigen::Dynamic> dm;
       Eigen::Matrix<double, 1, Eigen::Dynamic> dv;
       const auto t = ppo_chunk_loss(a2, ls, g, c2, p.obs, p.act, p.logp_old, p.adv, p.ret, p.val_old, cfg, m, dm, dv);
-      return (t.policy_loss + cfg.vf_coef * t.value_loss) / m;
+      return (t.policy_loss + cfg.vf_coef * t.value_loss) / m + ppo_entropy_loss(ls, g, cfg.ent_coef);
     };
     // Analytic gradients.
     Actor a = actor;
@@ -66,6 +67,7 @@ TEST_CASE("the PPO loss gradient matches finite differences (policy, log_std and
     a.zero_grad();
     c.zero_grad();
     const auto terms = ppo_chunk_loss(a, log_std, g_ls, c, p.obs, p.act, p.logp_old, p.adv, p.ret, p.val_old, cfg, m, dm, dv);
+    ppo_entropy_loss(log_std, g_ls, cfg.ent_coef);
     CHECK(terms.clipped > 0);  // the clipped branch is exercised
     CHECK(terms.clipped < m);
 
@@ -89,6 +91,48 @@ TEST_CASE("the PPO loss gradient matches finite differences (policy, log_std and
     const auto rl = check_gradient([&](const Eigen::VectorXd& theta) { return loss_of(actor, critic, theta); },
                                    Eigen::VectorXd(log_std), Eigen::VectorXd(g_ls));
     CHECK(rl.max_rel_error < 1e-5);
+  }
+}
+
+TEST_CASE("the clipped surrogate is the pessimistic bound, min(r A, clip(r, 1 - eps, 1 + eps) A)", "[rl]") {
+  // One sample at a time, with the old log-probability set so that the ratio is exactly r.
+  Rng rng(3);
+  Actor actor(rng, std::sqrt(2.0), 0.5);
+  Critic critic(rng, std::sqrt(2.0), 1.0);
+  const Eigen::Vector2d log_std(-0.3, 0.2);
+  const Eigen::Vector3d obs(0.2, -0.4, 0.7);
+  const Eigen::Vector2d mu = actor.forward(obs), act = mu + Eigen::Vector2d(0.3, -0.1);
+  const double logp = gaussian_log_prob<double, 2>(act, mu, log_std);
+  PPOConfig cfg;
+  cfg.clip_coef = 0.2;
+  struct Case {
+    double ratio, adv, loss;
+    bool clipped_branch;  // the constant clip(r) A term is the max, so no gradient
+  };
+  // L = max(-A r, -A clip(r)): the bound that is worse for the policy.
+  for (const Case c : {Case{1.5, 1.0, -1.2, true}, Case{1.5, -1.0, 1.5, false}, Case{0.5, 1.0, -0.5, false},
+                       Case{0.5, -1.0, 0.8, true}, Case{1.1, 1.0, -1.1, false}, Case{0.9, -1.0, 0.9, false}}) {
+    Eigen::Matrix<double, 1, Eigen::Dynamic> logp_old(1, 1), adv(1, 1), ret(1, 1), val_old(1, 1);
+    logp_old[0] = logp - std::log(c.ratio);
+    adv[0] = c.adv;
+    ret[0] = 0;
+    val_old[0] = 0;
+    Actor a = actor;
+    Critic cr = critic;
+    a.zero_grad();
+    cr.zero_grad();
+    Eigen::Vector2d g_ls = Eigen::Vector2d::Zero();
+    Eigen::Matrix<double, 2, Eigen::Dynamic> dm;
+    Eigen::Matrix<double, 1, Eigen::Dynamic> dv;
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> o = obs;
+    const Eigen::Matrix<double, 2, Eigen::Dynamic> ac = act;
+    const auto t = ppo_chunk_loss(a, log_std, g_ls, cr, o, ac, logp_old, adv, ret, val_old, cfg, 1, dm, dv);
+    INFO("ratio " << c.ratio << " advantage " << c.adv);
+    CHECK(t.policy_loss == Approx(c.loss).margin(1e-12));
+    CHECK(t.clipped == (std::abs(c.ratio - 1) > cfg.clip_coef ? 1 : 0));
+    CHECK(t.approx_kl == Approx((c.ratio - 1) - std::log(c.ratio)).margin(1e-12));
+    if (c.clipped_branch) CHECK(dm.norm() == 0.0);
+    else CHECK(dm.norm() > 0.0);
   }
 }
 

@@ -121,7 +121,7 @@ struct PpoLossTerms {
 /// The PPO loss of one chunk of a minibatch and its gradient, accumulated into the networks'
 /// `grads()` and `log_std_grad`. Every term is divided by `minibatch` (the full minibatch size),
 /// so chunk gradients add up to the minibatch gradient. The entropy term is state-independent and
-/// is added by the caller.
+/// is added by the caller (`ppo_entropy_loss`).
 template <class Net, class Critic, class DObs, class DAct>
 PpoLossTerms ppo_chunk_loss(Net& actor, const Vector<typename Net::Scalar, Net::out_dim>& log_std,
                             Vector<typename Net::Scalar, Net::out_dim>& log_std_grad, Critic& critic,
@@ -179,6 +179,15 @@ PpoLossTerms ppo_chunk_loss(Net& actor, const Vector<typename Net::Scalar, Net::
   backward_params(actor, d_mean);
   backward_params(critic, d_value);
   return terms;
+}
+
+/// The entropy term of the PPO loss, `-ent_coef * H(log_std)` (`H`: the Gaussian's entropy, the
+/// same for every state), returned in double; its gradient, `-ent_coef` per entry
+/// (`dH/dlog_std_j = 1`), is added to `log_std_grad`.
+template <class Scalar, int A>
+double ppo_entropy_loss(const Vector<Scalar, A>& log_std, Vector<Scalar, A>& log_std_grad, double ent_coef) {
+  log_std_grad.array() -= Scalar(ent_coef);
+  return -ent_coef * double(gaussian_entropy<Scalar, A>(log_std));
 }
 
 /// PPO for a `GaussianPolicy<Net>` (`Policy`), with a value network `Critic` over the same
@@ -472,7 +481,6 @@ class PPO {
     const Index n = cfg_.batch_size(), mb = cfg_.minibatch_size, chunks = cfg_.grad_chunks;
     const Index cs = mb / chunks;
     for (Index i = 0; i < n; ++i) perm_[std::size_t(i)] = i;
-    const Scalar ent_coef = Scalar(cfg_.ent_coef);
     for (auto& w : workers_) {
       w.actor = policy_.net;
       w.critic = critic_;
@@ -521,9 +529,8 @@ class PPO {
           terms.approx_kl += workers_[c].terms.approx_kl;
           terms.clipped += workers_[c].terms.clipped;
         }
-        log_std_grad.array() -= ent_coef;  // d(-ent_coef * entropy)/dlog_std
-        const double loss = (terms.policy_loss + cfg_.vf_coef * terms.value_loss) / double(mb) -
-                            cfg_.ent_coef * double(gaussian_entropy<Scalar, act_dim>(policy_.log_std));
+        const double loss = (terms.policy_loss + cfg_.vf_coef * terms.value_loss) / double(mb) +
+                            ppo_entropy_loss(policy_.log_std, log_std_grad, cfg_.ent_coef);
         if (!std::isfinite(loss) || !policy_.net.grads().allFinite() || !critic_.grads().allFinite() ||
             !log_std_grad.allFinite())
           throw NumericalError(concat("PPO: non-finite loss or gradient in iteration ", iteration_, " (loss = ", loss, ")"));
