@@ -1,3 +1,5 @@
+#include "../io/temp_dir.hpp"
+
 #include <armxfer/rl/checkpoint.hpp>
 
 #include <catch2/catch.hpp>
@@ -22,15 +24,11 @@ PPOConfig small_config() {
   return c;
 }
 
-fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / ("armxfer_ckpt_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
 }  // namespace
 
 TEST_CASE("resuming from a checkpoint continues bit-identically", "[rl][io]") {
-  const fs::path dir = temp_dir();
+  const io_test::TempDir tmp;
+  const fs::path& dir = tmp.path();
   const PPOConfig cfg = small_config();
   // Uninterrupted run.
   PPO<Pol2, Cri2> full(cfg);
@@ -49,11 +47,11 @@ TEST_CASE("resuming from a checkpoint continues bit-identically", "[rl][io]") {
   CHECK(loaded.ppo.policy().log_std == full.policy().log_std);
   CHECK(loaded.ppo.critic().params() == full.critic().params());
   CHECK(loaded.env.observations() == env_full.observations());
-  fs::remove_all(dir);
 }
 
 TEST_CASE("a checkpoint of another arm or task, a corrupt or a truncated one is refused", "[rl][io]") {
-  const fs::path dir = temp_dir();
+  const io_test::TempDir tmp;
+  const fs::path& dir = tmp.path();
   const PPOConfig cfg = small_config();
   PPO<Pol2, Cri2> ppo(cfg);
   VecEnv<E2> env(cfg.num_envs);
@@ -78,28 +76,32 @@ TEST_CASE("a checkpoint of another arm or task, a corrupt or a truncated one is 
   write_file_atomic(dir / "cut.ckpt", cut);
   CHECK_THROWS_WITH((load_checkpoint<Pol2, Cri2, E2>(dir / "cut.ckpt")), Catch::Contains("truncated"));
   CHECK_NOTHROW(load_checkpoint<Pol2, Cri2, E2>(dir / "c.ckpt"));
-  fs::remove_all(dir);
 }
 
-TEST_CASE("results are identical whatever the thread count", "[rl]") {
+TEST_CASE("the whole training state is identical whatever the thread count", "[rl]") {
+  // Policy, log_std, normaliser, critic, the three optimisers' moments and step counts, the random
+  // streams, the counters and the recent episodes (PPO::save_state), and the environments' state.
   PPOConfig c1 = small_config();
   c1.threads = 1;
   PPOConfig c2 = c1;
   c2.threads = 2;
   PPOConfig c4 = c1;
   c4.threads = 4;
-  auto run = [](const PPOConfig& c) -> Eigen::VectorXf {
+  auto run = [](const PPOConfig& c) -> Bytes {
     PPO<Pol2, Cri2> ppo(c);
     VecEnv<E2> env(c.num_envs);
     ppo.learn(env);
-    return ppo.policy().net.params();
+    ByteWriter w;
+    ppo.save_state(w);
+    env.save_state(w);
+    return w.bytes();
   };
-  const auto p1 = run(c1);
-  CHECK(run(c2) == p1);
-  CHECK(run(c4) == p1);
+  const Bytes s1 = run(c1);
+  CHECK(run(c2) == s1);
+  CHECK(run(c4) == s1);
   PPOConfig other = c1;
   other.seed = 8;
-  CHECK(run(other) != p1);
+  CHECK(run(other) != s1);
 }
 
 TEST_CASE("critic warm-up: only the critic learns in the first iterations, then the policy too", "[rl]") {

@@ -4,6 +4,7 @@
 #include <armxfer/rl/ppo.hpp>
 
 #include <catch2/catch.hpp>
+#include <cstdio>
 
 using namespace armxfer;
 
@@ -14,16 +15,10 @@ TEST_CASE("PPO with the default config solves 2-DoF Reach (>= 95% over 200 seede
   cfg.seed = 1;
   PPO<GaussianPolicy<Mlp<4, 64, 64, 2>>> ppo(cfg);
   VecEnv<E> env(cfg.num_envs);
-  double best = 0;
-  ppo.learn(env, [&](const IterationLog& l) {
-    if (l.iteration % 100 == 0 || l.iteration == cfg.num_iterations()) {
-      best = evaluate(ppo.policy(), E{}, 200, 12345).success_rate;
-      INFO("iteration " << l.iteration << " success " << best);
-    }
-    return true;
-  });
+  ppo.learn(env);
   const auto stats = evaluate(ppo.policy(), E{}, 200, 12345);
-  INFO("final success " << stats.success_rate << " return " << stats.mean_return);
+  std::printf("PPO, 2-DoF Reach, %lld steps, seed 1: success %.3f, return %.2f, final distance %.4f\n",
+              (long long)ppo.total_steps(), stats.success_rate, stats.mean_return, stats.mean_final_distance);
   CHECK(stats.success_rate >= 0.95);
   CHECK(stats.mean_final_distance < 0.1);
 }
