@@ -213,6 +213,28 @@ TEST_CASE("push contact: no tunnelling, no overlap, ball stays in the workspace"
   }
 }
 
+TEST_CASE("push contact: a glancing push and a push into the workspace limit end at the expected positions",
+          "[env]") {
+  using V = Eigen::Vector2d;
+  const double rc = 0.07, limit = 0.93;
+  // The end effector sweeps (0, 0) -> (0.5, 0) past a ball rc / 2 off its line. First contact at
+  // x = 0.4 - rc cos 30 deg; the normal is at 30 deg, and the remaining motion 0.5 - x projected on
+  // it, (0.5 - x) cos 30 deg, moves the ball along the normal.
+  const double xc = 0.4 - rc * std::sqrt(3.0) / 2, push = (0.5 - xc) * std::sqrt(3.0) / 2;
+  const V glancing = push_ball<double>(V(0.0, 0.0), V(0.5, 0.0), V(0.4, 0.035), rc, limit);
+  CHECK(glancing.x() == Approx(0.4 + push * std::sqrt(3.0) / 2).margin(1e-12));
+  CHECK(glancing.y() == Approx(0.035 + push / 2).margin(1e-12));
+  CHECK(glancing.x() == Approx(0.5204663).margin(1e-7));  // the same numbers, worked by hand
+  CHECK(glancing.y() == Approx(0.1045513).margin(1e-7));
+  // Pushed outward past the limit circle, the ball ends where |x| = limit meets |x - e1| = rc, on
+  // the side it came from: x = (limit^2 - rc^2 + 0.9^2) / (2 0.9) = 0.92778, y = +sqrt(limit^2 - x^2).
+  const V slid = push_ball<double>(V(0.80, 0.0), V(0.90, 0.0), V(0.88, 0.001), rc, limit);
+  const double x = (limit * limit - rc * rc + 0.81) / 1.8;
+  CHECK(slid.x() == Approx(x).margin(1e-12));
+  CHECK(slid.y() == Approx(std::sqrt(limit * limit - x * x)).margin(1e-12));
+  CHECK(slid.y() == Approx(0.0642526).margin(1e-7));
+}
+
 TEST_CASE("Push observation and reward follow the report", "[env]") {
   Push2 env;
   env.reset(4);

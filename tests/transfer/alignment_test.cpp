@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 using namespace armxfer;
 
@@ -110,6 +111,74 @@ TEST_CASE("dtw_path is a monotone path from the first to the last pair", "[trans
   for (Index k = 0; k < 40; ++k) CHECK(same[std::size_t(k)] == IndexPair{k, k});
   // One-sample sequences.
   CHECK(dtw_path(a.leftCols(1), b).size() == 25);
+}
+
+namespace {
+
+struct Warp {
+  double cost = std::numeric_limits<double>::infinity();
+  IndexPairs path;  // the optimal path that is first in the backtracking order
+  int optimal = 0;  // how many paths have the least cost
+};
+
+// Every warping path from (0, 0) to (i, j), enumerated: the least accumulated cost, and among the
+// paths of that cost the one whose moves, read backwards from (i, j), come first in the order
+// diagonal < (i - 1, j) < (i, j - 1) (the tie rule dtw_path documents).
+void exhaustive_dtw(const Eigen::MatrixXd& s, const Eigen::MatrixXd& d, Index i, Index j, double acc,
+                    IndexPairs& reversed, Warp& best) {
+  acc += (s.col(i) - d.col(j)).norm();
+  reversed.push_back({i, j});
+  if (i == 0 && j == 0) {
+    // Enumeration order (diagonal, up, left at every cell) makes the first path of the least
+    // cost the one the tie rule picks, so only a strictly smaller cost replaces it.
+    if (acc < best.cost) {
+      best.cost = acc;
+      best.path.assign(reversed.rbegin(), reversed.rend());
+      best.optimal = 1;
+    } else if (acc == best.cost) {
+      ++best.optimal;
+    }
+  } else {
+    if (i > 0 && j > 0) exhaustive_dtw(s, d, i - 1, j - 1, acc, reversed, best);
+    if (i > 0) exhaustive_dtw(s, d, i - 1, j, acc, reversed, best);
+    if (j > 0) exhaustive_dtw(s, d, i, j - 1, acc, reversed, best);
+  }
+  reversed.pop_back();
+}
+
+double path_cost(const Eigen::MatrixXd& s, const Eigen::MatrixXd& d, const IndexPairs& path) {
+  double c = 0;
+  for (const IndexPair& p : path) c += (s.col(p.src) - d.col(p.dst)).norm();
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("dtw_path is the least-cost warping path of an exhaustive search, ties broken as documented",
+          "[transfer][alignment]") {
+  Rng rng(41);
+  int cases = 0, ties = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Index ts = 1 + Index(rng.below(6)), td = 1 + Index(rng.below(6));
+    // Odd trials: small integers on a line, so that equal costs (ties) are common and exact.
+    const bool integer = trial % 2 == 1;
+    Eigen::MatrixXd s(integer ? 1 : 2, ts), d(integer ? 1 : 2, td);
+    for (Eigen::MatrixXd* m : {&s, &d})
+      for (Index k = 0; k < m->size(); ++k) (*m)(k) = integer ? double(rng.below(3)) : rng.uniform(-1.0, 1.0);
+    IndexPairs reversed;
+    Warp best;
+    exhaustive_dtw(s, d, ts - 1, td - 1, 0.0, reversed, best);
+    const IndexPairs path = dtw_path(s, d);
+    INFO("trial " << trial << ": " << ts << " x " << td << ", " << best.optimal << " optimal paths");
+    CHECK(path_cost(s, d, path) == Approx(best.cost).margin(1e-12));
+    if (integer) {
+      CHECK(path == best.path);
+      ties += best.optimal > 1;
+    }
+    ++cases;
+  }
+  std::printf("dtw_path against exhaustive search: %d cases, %d of them with tied optimal paths\n", cases, ties);
+  CHECK(ties >= 50);  // the tie rule is exercised
 }
 
 TEST_CASE("alignment inputs are checked, and Alignment has names", "[transfer][alignment]") {
