@@ -1,3 +1,5 @@
+#include "../io/temp_dir.hpp"
+
 #include <armxfer/env/render.hpp>
 #include <armxfer/env/vec_env.hpp>
 
@@ -206,8 +208,8 @@ TEST_CASE("episodes render as an animated SVG and as a strip of frames", "[env][
 
 TEST_CASE("save_svg writes the document atomically", "[env][render]") {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "armxfer_render_test";
-  fs::create_directories(dir);
+  const io_test::TempDir tmp;
+  const fs::path& dir = tmp.path();
   Env<PlanarArm<3>, Task<Reach>> env;
   env.reset(1);
   const std::string svg = render_state(env);
@@ -222,5 +224,4 @@ TEST_CASE("save_svg writes the document atomically", "[env][render]") {
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++files;
   CHECK(files == 1);  // no temporary left behind
   CHECK_THROWS(save_svg(dir / "missing" / "x.svg", svg));
-  fs::remove_all(dir);
 }

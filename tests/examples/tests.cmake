@@ -9,10 +9,7 @@ if(TARGET armxfer_cli AND TARGET example_mapping_shift)
 endif()
 if(TARGET example_box_limit)
   add_dependencies(armxfer_tests example_box_limit)
-  # At the default seed the null-space step brings 0.066 of the samples into the box (0.588 of
-  # 20000 outside it with the minimum-norm action, 0.522 after the step; the pattern allows the last digit to
-  # move with another CPU's rounding): a step that did nothing would print the same fraction twice.
-  add_test(NAME examples/box_limit_null_step_fits_some COMMAND $<TARGET_FILE:example_box_limit> --samples 20000)
-  set_tests_properties(examples/box_limit_null_step_fits_some PROPERTIES LABELS examples TIMEOUT 60
-                       PASS_REGULAR_EXPRESSION "outside the box 0\\.58[0-9] .* inside 0\\.5[12][0-9] ")
+  add_test(NAME examples/box_limit_null_step_fits_some
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/box_limit.sh $<TARGET_FILE:example_box_limit>)
+  set_tests_properties(examples/box_limit_null_step_fits_some PROPERTIES LABELS examples TIMEOUT 60)
 endif()

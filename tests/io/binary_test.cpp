@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <Eigen/Core>
@@ -290,15 +291,42 @@ TEST_CASE("binary: a failed atomic write throws and leaves the old file intact",
     CHECK(dir.entries() == std::vector<std::string>{"old.bin", "victim"});  // no temporary left
   }
   SECTION("the directory is not writable") {
+    // Root ignores permissions, so as root the write runs in a child process that has given them
+    // up (uid and gid of nobody); its exit code reports the outcome.
+    ::chmod(dir.path().c_str(), 0555);
+    auto attempt = [&]() -> int {  // 0: refused with a message naming the file, 1: not refused, 2: other
+      try {
+        armxfer::write_file_atomic(old_file, std::string_view("new content"));
+        return 1;
+      } catch (const armxfer::IoError& e) {
+        return std::string(e.what()).find(old_file.string()) != std::string::npos &&
+                       std::string(e.what()).find("Permission denied") != std::string::npos
+                   ? 0
+                   : 2;
+      } catch (...) {
+        return 2;
+      }
+    };
+    int outcome = -1;
     if (::geteuid() == 0) {
-      WARN("running as root: permissions are not enforced, skipping the read-only directory case");
+      const pid_t pid = ::fork();
+      REQUIRE(pid >= 0);
+      if (pid == 0) {
+        if (::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(3);
+        ::_exit(attempt());
+      }
+      int status = 0;
+      REQUIRE(::waitpid(pid, &status, 0) == pid);
+      REQUIRE(WIFEXITED(status));
+      outcome = WEXITSTATUS(status);
     } else {
-      ::chmod(dir.path().c_str(), 0555);
-      CHECK_THROWS_AS(armxfer::write_file_atomic(old_file, std::string_view("new content")), armxfer::IoError);
-      ::chmod(dir.path().c_str(), 0755);
-      CHECK(armxfer::read_text_file(old_file) == "old content");
-      CHECK(dir.entries() == std::vector<std::string>{"old.bin"});
+      outcome = attempt();
     }
+    ::chmod(dir.path().c_str(), 0755);
+    INFO("outcome " << outcome << " (0: refused naming the file, 1: written, 2: another error, 3: setuid failed)");
+    CHECK(outcome == 0);
+    CHECK(armxfer::read_text_file(old_file) == "old content");
+    CHECK(dir.entries() == std::vector<std::string>{"old.bin"});
   }
   CHECK_THROWS_AS(armxfer::read_file_bytes(dir / "nope.bin"), armxfer::IoError);
 }
