@@ -21,6 +21,8 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 namespace armxfer::study {
@@ -186,6 +188,27 @@ inline std::string method_label(Method m) {
   return "?";
 }
 
+/// The `--set` keys whose values the study decides itself, per stage or per method, with what to
+/// set instead: an override of one would be overwritten without a word, so it is refused.
+inline constexpr std::array<std::pair<std::string_view, std::string_view>, 11> study_owned_keys{{
+    {"ppo.total_timesteps", "each stage's budget is a study.*_steps setting"},
+    {"ppo.seed", "each stage is seeded from its study seed (study.first_seed, study.seeds)"},
+    {"ppo.threads", "each stage runs on one thread, study.workers of them at a time"},
+    {"mapping.epochs", "set study.mapping_epochs"},
+    {"mapping.restarts", "set study.mapping_restarts"},
+    {"mapping.seed", "each fit is seeded from its study seed (study.first_seed, study.seeds)"},
+    {"mapping.w_kinematic", "it is 0 for time and dtw; set study.kinematic_weight for kinematic"},
+    {"mapping.kinematic_samples", "it is 0 for time and dtw; set study.kinematic_samples for kinematic"},
+    {"mapping.conditioned_action", "only the kinematic mapping conditions T_a on the source state"},
+    {"mapping.refine_iterations", "it is 0 for time and dtw; set study.refine_iterations for kinematic"},
+    {"mapping.refine_action", "it is off for time and dtw; set study.refine_action for kinematic"},
+}};
+
+/// Whether the study decides `key` itself (`study_owned_keys`).
+inline bool study_owns(std::string_view key) {
+  return std::any_of(study_owned_keys.begin(), study_owned_keys.end(), [&](const auto& e) { return e.first == key; });
+}
+
 /// Everything the command line gives the study.
 struct StudyArgs {
   std::string name = "default";
@@ -258,6 +281,9 @@ class Study {
       const auto [key, value] = split_override(o);
       if (key.rfind("study.", 0) != 0 && key.rfind("ppo.", 0) != 0 && key.rfind("mapping.", 0) != 0)
         throw std::invalid_argument(concat("--set ", o, ": key must start with study., ppo. or mapping."));
+      for (const auto& [owned, instead] : study_owned_keys)
+        if (key == owned)
+          throw std::invalid_argument(concat("--set ", o, ": the study sets ", key, " itself: ", instead));
     }
     apply_overrides(cfg_, "study", a.overrides);
     apply_overrides(ppo_, "ppo", a.overrides);
@@ -520,7 +546,8 @@ class Study {
     KeyValues settings = to_key_values(cfg_, "study");
     for (auto& kv : to_key_values(ppo_, "ppo")) settings.push_back(std::move(kv));
     for (auto& kv : to_key_values(mapping_, "mapping")) settings.push_back(std::move(kv));
-    for (const auto& [k, v] : settings) std::printf("set %s=%s\n", k.c_str(), v.c_str());
+    for (const auto& [k, v] : settings)
+      if (!study_owns(k)) std::printf("set %s=%s\n", k.c_str(), v.c_str());
     std::fflush(stdout);
     return 0;
   }

@@ -37,6 +37,8 @@ expect "ppo.minibatch_size" --set ppo.minibatch_size=1000
 expect "ppo.gamma = 1.5" --set ppo.gamma=1.5
 expect "study.seeds = 0" --set study.seeds=0
 expect 'unknown key "study.nope"' --set study.nope=1
+# A key the study sets itself would be overwritten without a word.
+expect "the study sets mapping.epochs itself: set study.mapping_epochs" --set mapping.epochs=20
 expect "Value 9 not in range" --source 9
 expect "--source 3 --target 4" --source 3 --target 4
 exit $fail

@@ -134,30 +134,23 @@ EFFECTS = {
     "study.finetune_critic_warmup": FINETUNE | UNN_FINETUNE,
     "study.finetune_freeze_mapping": {f"xfer-{t}-{m}" for t in TASKS for m in LEARNED},  # only learned mappings have networks
     # ppo.*: every PPO stage unless said here.
-    "ppo.total_timesteps": set(),  # every stage's budget is a study.*_steps
-    "ppo.seed": set(),             # every stage is seeded from its study seed
-    "ppo.threads": set(),          # the study runs each stage on one thread (and threads never change results)
     "ppo.learning_rate": MLP_PPO | UNN_PPO,             # fine-tuning: study.finetune_learning_rate
     "ppo.critic_warmup_iterations": MLP_PPO | UNN_PPO,  # fine-tuning: study.finetune_critic_warmup
     "ppo.normalize_obs": MLP_PPO,  # UNN policies see raw observations; a fine-tuned chain normalises nothing itself
-    # mapping.*: the three learned mappings unless said here.
-    "mapping.epochs": set(),    # the study sets it from study.mapping_epochs
-    "mapping.restarts": set(),  # the study sets it from study.mapping_restarts
-    "mapping.seed": set(),      # each fit is seeded from its study seed
-    # Fixed per mapping (off for time and dtw; the kinematic variant's from study.*):
-    "mapping.w_kinematic": set(),
-    "mapping.kinematic_samples": set(),
-    "mapping.conditioned_action": set(),
-    "mapping.refine_iterations": set(),
-    "mapping.refine_action": set(),
+    # mapping.*: the three learned mappings.
 }
 # Keys that change although the setting cannot change the stage's results: the naive and analytic
 # transfers' keys include study.finetune_freeze_mapping, but a fixed mapping has no networks to
 # freeze. Harmless (a needless rerun of those stages); listed so that a change shows up here.
 NEEDLESS = {"study.finetune_freeze_mapping": {f"xfer-{t}-{m}" for t in TASKS for m in ("naive", "analytic")}}
-# Overrides the study replaces with its own value (--plan prints the value used).
-REPLACED = {"ppo.threads", "mapping.epochs", "mapping.restarts"}
-DRIVES = {"study.mapping_epochs": {"mapping.epochs"}, "study.mapping_restarts": {"mapping.restarts"}}
+# The keys the study decides itself: refused by --set (with what to set instead), absent from the plan.
+OWNED = {
+    "ppo.total_timesteps": "study.*_steps", "ppo.seed": "study seed", "ppo.threads": "study.workers",
+    "mapping.epochs": "study.mapping_epochs", "mapping.restarts": "study.mapping_restarts",
+    "mapping.seed": "study seed", "mapping.w_kinematic": "study.kinematic_weight",
+    "mapping.kinematic_samples": "study.kinematic_samples", "mapping.conditioned_action": "kinematic mapping",
+    "mapping.refine_iterations": "study.refine_iterations", "mapping.refine_action": "study.refine_action",
+}
 
 
 def effects(key):
@@ -180,18 +173,15 @@ NEW = {
     "study.kinematic_samples": "512", "study.refine_iterations": "1", "study.refine_action": "false",
     "study.freeze_source": "true", "study.finetune_learning_rate": "0.0002", "study.finetune_critic_warmup": "5",
     "study.finetune_freeze_mapping": "false",
-    "ppo.total_timesteps": "123456", "ppo.num_envs": "32", "ppo.n_steps": "128", "ppo.epochs": "3",
+    "ppo.num_envs": "32", "ppo.n_steps": "128", "ppo.epochs": "3",
     "ppo.minibatch_size": "256", "ppo.learning_rate": "0.0005", "ppo.anneal_lr": "false", "ppo.gamma": "0.98",
     "ppo.gae_lambda": "0.9", "ppo.clip_coef": "0.1", "ppo.clip_vloss": "true", "ppo.ent_coef": "0.01",
     "ppo.vf_coef": "0.25", "ppo.max_grad_norm": "1", "ppo.target_kl": "0.05", "ppo.norm_adv": "false",
-    "ppo.normalize_obs": "false", "ppo.init_log_std": "-1", "ppo.critic_warmup_iterations": "2", "ppo.threads": "4",
-    "ppo.grad_chunks": "4", "ppo.seed": "7",
-    "mapping.epochs": "7", "mapping.batch_size": "128", "mapping.learning_rate": "0.001",
-    "mapping.final_lr_fraction": "0.5", "mapping.w_pair": "2", "mapping.w_cycle": "0.5", "mapping.w_kinematic": "10",
-    # kinematic_samples > 0 needs w_kinematic > 0 (MappingConfig::validate).
-    "mapping.kinematic_samples": ["mapping.w_kinematic=10", "mapping.kinematic_samples=16"],
-    "mapping.conditioned_action": "false", "mapping.validation_fraction": "0.3", "mapping.max_grad_norm": "2",
-    "mapping.refine_iterations": "3", "mapping.refine_action": "true", "mapping.restarts": "3", "mapping.seed": "9",
+    "ppo.normalize_obs": "false", "ppo.init_log_std": "-1", "ppo.critic_warmup_iterations": "2",
+    "ppo.grad_chunks": "4",
+    "mapping.batch_size": "128", "mapping.learning_rate": "0.001",
+    "mapping.final_lr_fraction": "0.5", "mapping.w_pair": "2", "mapping.w_cycle": "0.5",
+    "mapping.validation_fraction": "0.3", "mapping.max_grad_norm": "2",
 }
 
 
@@ -219,9 +209,9 @@ def check(overrides, base=()):
     b_st, b_set = base_cache[base]
     n_st, n_set = plan(list(base) + list(overrides))
     keys = [o.split("=", 1)[0] for o in overrides]
-    # The overrides reached the study (except those it replaces) and nothing else moved.
+    # The overrides reached the study and nothing else moved.
     moved = {k for k in n_set if n_set[k] != b_set[k]}
-    want = (set(keys) - REPLACED).union(*[DRIVES.get(k, set()) for k in keys])
+    want = set(keys)
     assert moved == want, f"{overrides}: settings that changed {sorted(moved)}, expected {sorted(want)}"
     gb, gn = design(b_set), design(n_set)
     for st, g, what in ((b_st, gb, "baseline"), (n_st, gn, str(overrides))):
@@ -257,6 +247,11 @@ for prefix in ("study.", "ppo.", "mapping."):
 assert set(k.split(".")[0] for k in b_set) == {"study", "ppo", "mapping"}, sorted(b_set)
 p = run(["--out", OUT, "--set", "task.eps=0.03"])
 assert p.returncode != 0 and "task.eps=0.03" in p.stderr, (p.returncode, p.stderr)
+# The keys the study decides itself are refused, naming what to set instead, and not listed.
+for key, instead in OWNED.items():
+    assert key not in b_set, f"--plan lists {key}, which the study sets itself"
+    p = run(["--out", OUT, "--set", f"{key}=1"])
+    assert p.returncode != 0 and f"the study sets {key} itself" in p.stderr and instead in p.stderr, (key, p.returncode, p.stderr)
 # Every key the study accepts has a test value here, and only those.
 assert set(NEW) == set(b_set), (f"keys without a test value: {sorted(set(b_set) - set(NEW))}; "
                                 f"test values for unknown keys: {sorted(set(NEW) - set(b_set))}")
