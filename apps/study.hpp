@@ -422,14 +422,16 @@ class Study {
       for (int task = 0; task < 2; ++task)
         for (Method m : transfer_methods) {
           const Stage& pol = task == 0 ? ss.reach_src : ss.push_src;
-          const std::string mk = std::find(learned_methods.begin(), learned_methods.end(), m) != learned_methods.end()
-                                     ? ss.maps[m].key
-                                     : method_name(m);
+          const bool learned = std::find(learned_methods.begin(), learned_methods.end(), m) != learned_methods.end();
+          const std::string mk = learned ? ss.maps[m].key : method_name(m);
           const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
           ss.transfers[{task, m}] =
               stage(seed_name(concat("xfer-", task == 0 ? "reach" : "push", "-", method_name(m)).c_str(), s),
                     concat(ppo_text(steps, derive_seed(std::uint64_t(s), 500 + std::uint64_t(m)), true), "\nfreeze=",
-                           cfg_.freeze_source, " freeze_mapping=", cfg_.finetune_freeze_mapping, "\npolicy=", pol.key, " mapping=", mk));
+                           cfg_.freeze_source,
+                           // A fixed mapping (naive, analytic) has no networks to freeze.
+                           learned ? concat(" freeze_mapping=", cfg_.finetune_freeze_mapping) : std::string(),
+                           "\npolicy=", pol.key, " mapping=", mk));
         }
       const auto seed = std::uint64_t(s);
       ss.unn_reach_src = stage(seed_name("unn-reach-src", s),

@@ -139,10 +139,6 @@ EFFECTS = {
     "ppo.normalize_obs": MLP_PPO,  # UNN policies see raw observations; a fine-tuned chain normalises nothing itself
     # mapping.*: the three learned mappings.
 }
-# Keys that change although the setting cannot change the stage's results: the naive and analytic
-# transfers' keys include study.finetune_freeze_mapping, but a fixed mapping has no networks to
-# freeze. Harmless (a needless rerun of those stages); listed so that a change shows up here.
-NEEDLESS = {"study.finetune_freeze_mapping": {f"xfer-{t}-{m}" for t in TASKS for m in ("naive", "analytic")}}
 # The keys the study decides itself: refused by --set (with what to set instead), absent from the plan.
 OWNED = {
     "ppo.total_timesteps": "study.*_steps", "ppo.seed": "study seed", "ppo.threads": "study.workers",
@@ -220,7 +216,7 @@ def check(overrides, base=()):
             assert st[s]["after"] == set(g[s]), f"{what}: {s} waits for {sorted(st[s]['after'])}, design: {sorted(g[s])}"
     common = set(b_st) & set(n_st)
     changed = {s for s in common if b_st[s]["key"] != n_st[s]["key"]}
-    direct = set().union(*[effects(k) | NEEDLESS.get(k, set()) for k in keys])
+    direct = set().union(*[effects(k) for k in keys])
     rewired = {s for s in common if set(gb[s]) != set(gn[s])}  # an input replaced by another stage
     start = {s for s in gn if kind(s) in direct} | (set(gn) - set(gb)) | rewired
     expect = closure(start, gn) & common
