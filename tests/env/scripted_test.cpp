@@ -2,6 +2,7 @@
 #include <armxfer/env/scripted.hpp>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 
@@ -23,6 +24,7 @@ struct Outcome {
   int successes = 0;
   int touched_in_approach = 0;  // Push: episodes whose ball moved while the controller approached
   double mean_length = 0;
+  int max_length = 0;
   [[nodiscard]] double rate() const { return double(successes) / episodes; }
 };
 
@@ -63,6 +65,7 @@ Outcome run_episodes(int episodes, bool reset_policy = true) {
       }
     }
     steps += env.steps();
+    out.max_length = std::max(out.max_length, int(env.steps()));
     out.touched_in_approach += touched;
   }
   out.mean_length = double(steps) / episodes;
@@ -75,18 +78,21 @@ TEST_CASE("ScriptedReach succeeds in >= 99% of 1000 seeded episodes for N = 2, 3
   const Outcome r2 = run_episodes<Env<PlanarArm<2>, Task<Reach>>, ScriptedReach<PlanarArm<2>>>(1000);
   const Outcome r3 = run_episodes<Env<PlanarArm<3>, Task<Reach>>, ScriptedReach<PlanarArm<3>>>(1000);
   const Outcome r7 = run_episodes<Env<PlanarArm<7>, Task<Reach>>, ScriptedReach<PlanarArm<7>>>(1000);
-  std::printf("ScriptedReach success: N=2 %.3f, N=3 %.3f, N=7 %.3f (mean lengths %.1f, %.1f, %.1f)\n", r2.rate(),
-              r3.rate(), r7.rate(), r2.mean_length, r3.mean_length, r7.mean_length);
+  std::printf("ScriptedReach success: N=2 %.3f, N=3 %.3f, N=7 %.3f (mean lengths %.1f, %.1f, %.1f; longest %d, %d, %d)\n",
+              r2.rate(), r3.rate(), r7.rate(), r2.mean_length, r3.mean_length, r7.mean_length, r2.max_length,
+              r3.max_length, r7.max_length);
   CHECK(r2.rate() >= 0.99);
   CHECK(r3.rate() >= 0.99);
   CHECK(r7.rate() >= 0.99);
-  // Bounded joint steps to the nearest IK solution: never more than ceil(2 pi / dq_max) steps.
-  CHECK(r2.mean_length < 64);
+  // Bounded joint steps to the nearest IK solution: no episode takes more than
+  // ceil(2 pi / dq_max) = 63 steps.
+  CHECK(r2.max_length <= 63);
 }
 
 TEST_CASE("ScriptedReach is a policy of the observation: it re-plans on a new target without reset",
           "[env][scripted]") {
   const Outcome r = run_episodes<Env<PlanarArm<3>, Task<Reach>>, ScriptedReach<PlanarArm<3>>>(200, false);
+  std::printf("ScriptedReach without reset, N=3: success %.3f\n", r.rate());
   CHECK(r.rate() >= 0.99);
 
   Env<PlanarArm<2>, Task<Reach>> env;
@@ -102,24 +108,22 @@ TEST_CASE("ScriptedReach is a policy of the observation: it re-plans on a new ta
   CHECK((policy.goal() - env.q()).cwiseAbs().maxCoeff() == Approx(std::min(dpos, dneg)).margin(1e-4));
 }
 
-TEST_CASE("ScriptedPush pushes the ball onto the target in most episodes (N = 2, 3)", "[env][scripted]") {
+TEST_CASE("ScriptedPush pushes the ball onto the target in 99% of 200 seeded episodes (N = 2, 3)", "[env][scripted]") {
   const Outcome p2 = run_episodes<Env<PlanarArm<2>, Task<Push>>, ScriptedPush<PlanarArm<2>>>(200);
   const Outcome p3 = run_episodes<Env<PlanarArm<3>, Task<Push>>, ScriptedPush<PlanarArm<3>>>(200);
   std::printf("ScriptedPush success: N=2 %.3f, N=3 %.3f (mean lengths %.1f, %.1f); approach touches %d, %d\n",
               p2.rate(), p3.rate(), p2.mean_length, p3.mean_length, p2.touched_in_approach, p3.touched_in_approach);
-  // Measured (Release, seeds 0..199): 1.000 for both. Margin for compiler and flag differences.
-  CHECK(p2.rate() >= 0.95);
-  CHECK(p3.rate() >= 0.95);
-  CHECK(p2.rate() >= 0.5);
-  CHECK(p3.rate() >= 0.5);
-  // The approach plans keep the end effector off the ball (measured: no touches at all).
-  CHECK(p2.touched_in_approach <= 4);
-  CHECK(p3.touched_in_approach <= 4);
+  CHECK(p2.rate() >= 0.99);
+  CHECK(p3.rate() >= 0.99);
+  // The approach plans keep the end effector off the ball.
+  CHECK(p2.touched_in_approach == 0);
+  CHECK(p3.touched_in_approach == 0);
 }
 
 TEST_CASE("ScriptedPush notices a new episode from the observation alone", "[env][scripted]") {
   const Outcome p = run_episodes<Env<PlanarArm<2>, Task<Push>>, ScriptedPush<PlanarArm<2>>>(100, false);
-  CHECK(p.rate() >= 0.95);
+  std::printf("ScriptedPush without reset, N=2: success %.3f\n", p.rate());
+  CHECK(p.rate() >= 0.99);
 }
 
 TEST_CASE("ScriptedPush settings are validated, naming the field", "[env][scripted]") {
@@ -150,6 +154,7 @@ TEST_CASE("scripted controllers work for other reaches and link lengths", "[env]
       }
     }
   }
+  std::printf("ScriptedReach, unequal links of reach 2: %d of 200\n", ok);
   CHECK(ok >= 198);
 
   Env<PlanarArm<2>, Task<Push>> push_env(PlanarArm<2>::uniform(2.0f));
@@ -167,5 +172,6 @@ TEST_CASE("scripted controllers work for other reaches and link lengths", "[env]
       }
     }
   }
-  CHECK(pushed >= 90);
+  std::printf("ScriptedPush, reach 2: %d of 100\n", pushed);
+  CHECK(pushed >= 95);
 }

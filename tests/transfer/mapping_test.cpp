@@ -143,18 +143,23 @@ TEST_CASE("Mapping fitted on ScriptedReach pairs: errors without and with the ki
   const AnalyticMapping<Arm2, Arm3> oracle;
   print_errors("all pairs, AnalyticMapping:", measure_mapping(oracle, f.data, f.dtw, oracle.source(), oracle.target()));
 
+  std::printf("  training loss, first -> last epoch: w_kinematic = 0 %.4f -> %.4f, w_kinematic = 100 %.4f -> %.4f\n",
+              rp.loss_history.front(), rp.loss_history.back(), rk.loss_history.front(), rk.loss_history.back());
+
+  // Bounds within 25% of the values printed above (errors: at most 1.25 times, lower bounds at
+  // least 0.8 times), a margin for another CPU's rounding in a 150-epoch fit.
   CHECK(rp.validation_pairs > 0);
   CHECK(rp.train_pairs + rp.validation_pairs == Index(f.dtw.size()));
   CHECK(rp.loss_history.size() == std::size_t(rp.epochs));
-  CHECK(rp.loss_history.back() < 0.7 * rp.loss_history.front());
-  CHECK(rk.loss_history.back() < 0.7 * rk.loss_history.front());
+  CHECK(rp.loss_history.back() < 1.25 * 0.544 * rp.loss_history.front());
+  CHECK(rk.loss_history.back() < 1.25 * 0.0336 * rk.loss_history.front());
   // The kinematic loss is what makes T_s keep the end effector ...
-  CHECK(rp.validation.ee_error_mean > 0.05);
-  CHECK(rk.validation.ee_error_mean < 0.03);
-  CHECK(rk.validation.ee_error_mean < 0.25 * rp.validation.ee_error_mean);
-  CHECK(rk.validation.ee_displacement_error_mean < rp.validation.ee_displacement_error_mean);
-  // ... and with two refinement iterations at inference the error is below 1% of the reach.
-  CHECK(re.ee_error_mean < 0.01);
+  CHECK(rp.validation.ee_error_mean > 0.8 * 0.2097);
+  CHECK(rk.validation.ee_error_mean < 1.25 * 0.0128);
+  CHECK(rk.validation.ee_displacement_error_mean < 1.25 * 0.023);
+  CHECK(rp.validation.ee_displacement_error_mean > 0.8 * 0.565);
+  // ... and with two refinement iterations at inference the error is below 0.2% of the reach.
+  CHECK(re.ee_error_mean < 1.25 * 0.0017);
 }
 
 namespace {
@@ -198,26 +203,37 @@ TEST_CASE("Mapping kinematic samples: the kinematic terms also hold off the reco
               u0.ee_error_mean, us.ee_error_mean, u0.ee_displacement_error_mean, us.ee_displacement_error_mean,
               fitted(true).report.validation.ee_error_mean,
               rs.validation.ee_error_mean, rs.seconds);
-  CHECK(us.ee_error_mean < 0.7 * u0.ee_error_mean);
-  CHECK(us.ee_displacement_error_mean < 0.6 * u0.ee_displacement_error_mean);
-  CHECK(rs.validation.ee_error_mean < 0.03);  // still kinematic on the recorded states
+  // Within 25% of the printed ratios (0.55 and 0.46) and error (0.0189).
+  CHECK(us.ee_error_mean < 1.25 * 0.55 * u0.ee_error_mean);
+  CHECK(us.ee_displacement_error_mean < 1.25 * 0.46 * u0.ee_displacement_error_mean);
+  CHECK(rs.validation.ee_error_mean < 1.25 * 0.0189);  // still kinematic on the recorded states
 }
 
-TEST_CASE("Mapping alignment comparison: time-index pairs against DTW pairs (printed)", "[transfer][mapping][fit]") {
+TEST_CASE("Mapping alignment comparison: time-index and nearest pairs, with and without the kinematic loss", "[transfer][mapping][fit]") {
   const Recorded& f = recorded();
   MappingConfig cfg;
   cfg.seed = 7;
   cfg.epochs = 60;
-  for (const auto how : {Alignment::time, Alignment::nearest}) {
-    const IndexPairs pairs = align(f.data, how);
-    for (const double wk : {0.0, 100.0}) {
-      cfg.w_kinematic = wk;
-      Map23 m;
-      const auto rep = m.fit(f.data, pairs, cfg);
-      const std::string name = concat("validation, ", detail::format_scalar(how), " pairs, w_kin = ", wk, ":");
-      print_errors(name.c_str(), rep.validation);
-      CHECK(std::isfinite(rep.validation.ee_error_mean));
-    }
+  // The values printed for each fit; the checks keep the pair error within 1.25 times and the
+  // end-effector error within [0.8, 1.25] times them: without the kinematic loss T_s loses the end
+  // effector whatever the pairs, with it the error is about 1.5% of the reach.
+  struct Expected {
+    Alignment how;
+    double w_kinematic, joint_pair_error, ee_error_mean;
+  };
+  for (const Expected e : {Expected{Alignment::time, 0.0, 0.289, 0.3132}, Expected{Alignment::time, 100.0, 0.332, 0.0160},
+                           Expected{Alignment::nearest, 0.0, 0.281, 0.1780},
+                           Expected{Alignment::nearest, 100.0, 0.306, 0.0156}}) {
+    cfg.w_kinematic = e.w_kinematic;
+    Map23 m;
+    const auto rep = m.fit(f.data, align(f.data, e.how), cfg);
+    const std::string name =
+        concat("validation, ", detail::format_scalar(e.how), " pairs, w_kin = ", e.w_kinematic, ":");
+    print_errors(name.c_str(), rep.validation);
+    INFO(name);
+    CHECK(rep.validation.joint_pair_error < 1.25 * e.joint_pair_error);
+    CHECK(rep.validation.ee_error_mean < 1.25 * e.ee_error_mean);
+    CHECK(rep.validation.ee_error_mean > 0.8 * e.ee_error_mean);
   }
 }
 
@@ -391,7 +407,7 @@ TEST_CASE("map_observation maps the joint block and passes the task block (Reach
   CHECK(a.cwiseAbs().maxCoeff() <= 1.0f);
 }
 
-TEST_CASE("Zero-shot Reach through the learned mapping (measured)", "[transfer][mapping][zero_shot]") {
+TEST_CASE("Zero-shot Reach through the learned mapping keeps 96% with the kinematic loss", "[transfer][mapping][zero_shot]") {
   const int K = 200;
   ScriptedReach<Arm2> own;
   const auto base = run_sequential(own, Reach2{}, K, 21);
@@ -408,8 +424,12 @@ TEST_CASE("Zero-shot Reach through the learned mapping (measured)", "[transfer][
   std::printf("zero-shot Reach 2 -> 3 (K=%d): own %.3f; learned w_kin=0 %.3f, w_kin=100 %.3f, w_kin=100 + refine 2 %.3f; "
               "analytic %.3f\n",
               K, base.rate(), r_plain.rate(), r_kin.rate(), r_ref.rate(), r_oracle.rate());
+  // Success rates over 200 episodes, bounds 0.05 below the printed ones; without the kinematic
+  // loss the learned T_s loses the end effector, and zero-shot Reach fails half the time (0.465).
   CHECK(r_oracle.rate() >= 0.95 * base.rate());
-  CHECK(r_ref.rate() >= r_plain.rate());
+  CHECK(r_kin.rate() >= 0.91);
+  CHECK(r_ref.rate() >= 0.92);
+  CHECK(r_plain.rate() < 0.6);
 }
 
 TEST_CASE("Mapping files: round trip, and refusals naming the mismatch", "[transfer][mapping][io]") {

@@ -28,11 +28,11 @@ TEST_CASE("align_unn reduces the latent and action losses on held-out aligned pa
   CHECK(rep.validation_pairs > 0);
   CHECK(rep.validation.latent_pairs > 0);
   CHECK(rep.validation.action_pairs > 0);
-  // Measured (seed 1, 357 held-out pairs): latent 2.02 -> 0.29, action 1.88 -> 1.12 (the scripted
-  // controller's near bang-bang increments are hard to regress), total 3.90 -> 1.41.
-  CHECK(rep.validation.latent < 0.3 * rep.initial_validation.latent);
-  CHECK(rep.validation.action < 0.8 * rep.initial_validation.action);
-  CHECK(rep.validation.total < 0.5 * rep.initial_validation.total);
+  // Ratios within 25% of the printed ones: latent 0.144, action 0.594 (the scripted controller's
+  // near bang-bang increments are hard to regress), total 0.361.
+  CHECK(rep.validation.latent < 1.25 * 0.144 * rep.initial_validation.latent);
+  CHECK(rep.validation.action < 1.25 * 0.594 * rep.initial_validation.action);
+  CHECK(rep.validation.total < 1.25 * 0.361 * rep.initial_validation.total);
   CHECK(rep.train.total < rep.initial_train.total);
   CHECK(rep.loss_history.back() < rep.loss_history.front());
   CHECK((dst.net.task_module_params().array() == task_before.array()).all());

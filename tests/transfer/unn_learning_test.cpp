@@ -41,9 +41,9 @@ TEST_CASE("A source UNN trained by PPO learns 2-DoF Reach (fixed seed and budget
   CHECK(src.total_steps == source_budget - source_budget % (64 * 64));
   REQUIRE(src.curve.size() >= 2);
   CHECK(src.curve.back().eval.success_rate == stats.success_rate);
-  // Measured (Release, seed 1, 1M steps, branch unn-split on bea279c): 0.945; the untrained policy: 0.005.
-  CHECK(random_rate < 0.1);
-  CHECK(stats.success_rate >= 0.6);
+  // Bounds 0.05 below the values printed above (success over 200 episodes).
+  CHECK(random_rate < 0.05);
+  CHECK(stats.success_rate >= 0.90);
 }
 
 TEST_CASE("UNN transfer 2 -> 3 DoF Reach: aligned zero-shot and PPO with the task module frozen", "[unn][learning]") {
@@ -73,7 +73,8 @@ TEST_CASE("UNN transfer 2 -> 3 DoF Reach: aligned zero-shot and PPO with the tas
   CHECK(tuned.policy.net.task_module_frozen());
   CHECK(tuned.policy.net.task_module_params() == src.policy.net.task_module_params());
   CHECK(rep.validation.total < rep.initial_validation.total);
-  // Measured (Release, unn-split on bea279c): unaligned 0.005, aligned zero-shot 0.740, 0.820 after 196608 PPO steps.
-  CHECK(zero_shot > before + 0.3);
-  CHECK(zero_shot >= 0.5);
+  // Bounds 0.05 below the values printed above (success over 200 episodes).
+  CHECK(before < 0.05);
+  CHECK(zero_shot >= 0.69);
+  CHECK(after >= 0.77);
 }
