@@ -1,16 +1,11 @@
 // Helpers shared by the transfer tests.
 #pragma once
+#include "../io/temp_dir.hpp"
+
 #include <armxfer/core/concepts.hpp>
 #include <armxfer/env/vec_env.hpp>
 
-#include <unistd.h>
-
-#include <atomic>
-#include <chrono>
 #include <cstdint>
-#include <filesystem>
-#include <string>
-#include <system_error>
 
 namespace transfer_test {
 
@@ -50,25 +45,6 @@ Outcome run_sequential(P& policy, E env, int episodes, std::uint64_t seed) {
 }
 
 // A unique temporary directory, removed at scope exit.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<unsigned> counter{0};
-    const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
-    path_ = std::filesystem::temp_directory_path() / ("armxfer-transfer-test-" + std::to_string(::getpid()) + "-" +
-                                                      std::to_string(counter++) + "-" + std::to_string(now));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  [[nodiscard]] std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
-};
+using io_test::TempDir;
 
 }  // namespace transfer_test
