@@ -28,7 +28,9 @@ for _ in $(seq 1 600); do
 done
 kill -9 "$pid" 2> /dev/null || { echo "the run ended before it could be killed"; exit 1; }
 wait "$pid" 2> /dev/null || true
-done_before=$(find "$root/b/run/stages" -maxdepth 2 -name stage.json | wc -l)
+# Finished stages: their marker in a folder renamed into place (a kill between writing the marker
+# and the rename leaves it in a .partial- folder, which the resume rebuilds).
+done_before=$(find "$root/b/run/stages" -mindepth 2 -maxdepth 2 -name stage.json -not -path "*.partial-*" | wc -l)
 echo "killed after $done_before finished stages"
 [[ ! -e $root/b/run/summary.json ]] || { echo "summary written before the kill?"; exit 1; }
 # Every finished stage folder (one with its stage.json marker) and every file in it: inode,
