@@ -364,12 +364,15 @@ inline std::string shape_tag_differences(std::string_view in_file, std::string_v
     if (!out.empty()) out += "; ";
     out += s;
   };
-  for (const auto& [k, v] : b) {
+  // Plain references, not structured bindings: clang before 16 cannot capture those in a lambda.
+  for (const auto& entry : b) {
+    const std::string &k = entry.first, &v = entry.second;
     const auto it = std::find_if(a.begin(), a.end(), [&](const auto& p) { return p.first == k; });
     if (it == a.end()) add(concat(k, " missing in the file, expected ", k, "=", v));
     else if (it->second != v) add(concat(k, "=", it->second, " in the file, expected ", k, "=", v));
   }
-  for (const auto& [k, v] : a) {
+  for (const auto& entry : a) {
+    const std::string &k = entry.first, &v = entry.second;
     if (std::none_of(b.begin(), b.end(), [&](const auto& p) { return p.first == k; }))
       add(concat(k, "=", v, " in the file is not expected"));
   }
