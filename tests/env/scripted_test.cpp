@@ -84,9 +84,11 @@ TEST_CASE("ScriptedReach succeeds in >= 99% of 1000 seeded episodes for N = 2, 3
   CHECK(r2.rate() >= 0.99);
   CHECK(r3.rate() >= 0.99);
   CHECK(r7.rate() >= 0.99);
-  // Bounded joint steps to the nearest IK solution: no episode takes more than
-  // ceil(2 pi / dq_max) = 63 steps.
+  // Bounded joint steps to the nearest IK solution: every joint moves at once, so no episode
+  // takes more than ceil(2 pi / dq_max) = 63 steps, whatever N.
   CHECK(r2.max_length <= 63);
+  CHECK(r3.max_length <= 63);
+  CHECK(r7.max_length <= 63);
 }
 
 TEST_CASE("ScriptedReach is a policy of the observation: it re-plans on a new target without reset",

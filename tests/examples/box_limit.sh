@@ -7,7 +7,7 @@
 set -euo pipefail
 out=$("$1" --samples 20000)
 echo "$out"
-read -r before after < <(sed -nE 's/.*outside the box ([0-9.]+) .* inside ([0-9.]+) .*/\1 \2/p' <<< "$out")
+read -r before after < <(sed -nE 's/.*outside the box ([0-9.]+) .* inside ([0-9.]+) .*/\1 \2/p' <<< "$out") || true
 [[ -n ${before:-} && -n ${after:-} ]] || { echo "FAIL: no fractions in the output"; exit 1; }
 awk -v b="$before" -v a="$after" 'BEGIN {
   ok = b >= 0.578 && b <= 0.598 && a >= 0.512 && a <= 0.532 && b - a >= 0.05

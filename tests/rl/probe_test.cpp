@@ -1,6 +1,8 @@
 // Probe environments in the style of "Debugging RL, Without the Agonizing Pain" (Andy Jones):
 // each isolates one part of PPO, and the value and policy must learn the known answer within a
-// small budget. The margins are about ten times the errors the tests print (a few 1e-4 to 1e-3).
+// small budget. The margins, 0.01 for values and 0.02 for mean actions, are 15 or more times the
+// errors the tests print, and far below the gaps a wrong discount or a missing bootstrap opens
+// (0.5 and 1).
 #include "probe_env.hpp"
 
 #include <armxfer/rl/ppo.hpp>
