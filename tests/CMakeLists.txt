@@ -7,8 +7,10 @@ if(TARGET armxfer_cli)
   add_dependencies(armxfer_tests armxfer_cli)
 endif()
 target_link_libraries(armxfer_catch_main PUBLIC Catch2::Catch2)
+# The tests' standard: Catch2 defines its std::byte printer only in C++17 and later.
+target_compile_features(armxfer_catch_main PRIVATE cxx_std_20)
 
-# The layers whose tests are built (the sanitize preset leaves out transfer: see README "Status").
+# The layers whose tests are built (the gcc preset builds core only).
 set(ARMXFER_TEST_LAYERS "core;kinematics;env;nn;rl;transfer;eval;io" CACHE STRING "test layers to build")
 foreach(layer ${ARMXFER_TEST_LAYERS})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
