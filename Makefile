@@ -1,9 +1,10 @@
 # armxfer: the two commands of the README, and a few helpers. Everything is installed by
 # scripts/bootstrap.sh from Debian's packages; nothing is downloaded by CMake.
+SHELL := /bin/bash
 JOBS ?= 2
 STUDY_ARGS ?=
 
-.PHONY: all bootstrap build study study-quick demo test test-release test-sanitize bench docs clean
+.PHONY: all bootstrap build study study-quick demo test test-release test-sanitize test-gcc bench docs clean
 
 all: build
 
@@ -30,18 +31,21 @@ study-quick: bootstrap
 demo: build
 	./build/release/examples/demo --out results/demo
 
-# Builds and runs every test: Release first, then under ASan + UBSan.
-test: test-release test-sanitize
+# Builds and runs every test: Release (clang++-14), then every layer under ASan + UBSan, then the
+# umbrella header, the core tests and the examples built with g++. Each step prints its time.
+test: test-release test-sanitize test-gcc
+
+# $(call timed,NAME,COMMANDS): runs COMMANDS (shown), then prints how long they took.
+timed = @SECONDS=0; set -x; $(2); rc=$$?; set +x; echo "make $(1): $$SECONDS s"; exit $$rc
 
 test-release: bootstrap
-	cmake --preset release
-	cmake --build --preset release -j $(JOBS) --target armxfer_tests
-	ctest --preset release
+	$(call timed,test-release,cmake --preset release && cmake --build --preset release -j $(JOBS) --target armxfer_tests && ctest --preset release)
 
 test-sanitize: bootstrap
-	cmake --preset sanitize
-	cmake --build --preset sanitize -j $(JOBS) --target armxfer_tests
-	ctest --preset sanitize
+	$(call timed,test-sanitize,cmake --preset sanitize && cmake --build --preset sanitize -j $(JOBS) --target armxfer_tests && ctest --preset sanitize)
+
+test-gcc: bootstrap
+	$(call timed,test-gcc,cmake --preset gcc && cmake --build --preset gcc -j $(JOBS) && ctest --preset gcc)
 
 bench: build
 	mkdir -p results/bench

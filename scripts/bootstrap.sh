@@ -4,8 +4,8 @@
 # Usage: scripts/bootstrap.sh [--with-browser]   (--with-browser adds chromium and python3 for the HTML
 # report check: chromium renders report.html, python3 decodes its screenshot)
 set -euo pipefail
-pkgs=(build-essential cmake make libeigen3-dev libboost-dev catch2 libbenchmark-dev
-      libcli11-dev nlohmann-json3-dev doxygen)
+pkgs=(build-essential clang-14 libclang-rt-14-dev cmake make libeigen3-dev libboost-dev catch2
+      libbenchmark-dev libcli11-dev nlohmann-json3-dev doxygen)
 if [[ "${1:-}" == "--with-browser" ]]; then pkgs+=(chromium python3); fi
 missing=()
 for p in "${pkgs[@]}"; do
