@@ -82,7 +82,7 @@ class PlanarArm {
   [[nodiscard]] Scalar reach() const noexcept { return reach_; }
 
   /// End-effector position of configuration `q`.
-  [[nodiscard]] Point end_effector(const Configuration& q) const noexcept {
+  [[nodiscard, gnu::always_inline]] Point end_effector(const Configuration& q) const noexcept {
     Scalar theta = 0, x = 0, y = 0;
     for (int i = 0; i < N; ++i) {
       theta += q[i];
