@@ -61,7 +61,9 @@ template <class S, int N>
                   std::uint8_t* __restrict succ, std::uint8_t* __restrict term,
                   std::uint8_t* __restrict trunc) noexcept {
   const S inv_pi = S(1) / pi_v<S>;
-#if defined(__clang__)
+#if defined(__clang__)  // clang cannot prove the strided rows independent; a sanitizer may still block it
+#pragma clang diagnostic push
+#pragma clang diagnostic ignored "-Wpass-failed"
 #pragma clang loop vectorize(assume_safety)
 #endif
   for (Index b = lo; b < hi; ++b) {
@@ -94,6 +96,9 @@ template <class S, int N>
     term[b] = ok;
     trunc[b] = (!ok) & (tn >= k.max_steps);
   }
+#if defined(__clang__)
+#pragma clang diagnostic pop
+#endif
 }
 }  // namespace detail
 
