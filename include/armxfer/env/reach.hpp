@@ -55,11 +55,11 @@ struct ReachConstants {
 /// The Reach step over lanes [lo, hi) of row-major N x B state (restrict parameters let the
 /// compiler vectorize across lanes without alias checks).
 template <class S, int N>
-[[gnu::always_inline]] inline void reach_kernel(const ReachConstants<S, N> k, const Index B, const Index lo, const Index hi,
-                  const S* __restrict a, S* __restrict q, S* __restrict ee, const S* __restrict tg,
-                  std::int32_t* __restrict t, S* __restrict obs, S* __restrict rew, S* __restrict dist,
-                  std::uint8_t* __restrict succ, std::uint8_t* __restrict term,
-                  std::uint8_t* __restrict trunc) noexcept {
+[[gnu::always_inline]] inline void reach_kernel(
+    const ReachConstants<S, N> k, const Index B, const Index lo, const Index hi, const S* __restrict a,
+    S* __restrict q, S* __restrict ee, const S* __restrict tg, std::int32_t* __restrict t, S* __restrict obs,
+    S* __restrict rew, S* __restrict dist, std::uint8_t* __restrict succ, std::uint8_t* __restrict term,
+    std::uint8_t* __restrict trunc) noexcept {
   const S inv_pi = S(1) / pi_v<S>;
 #if defined(__clang__)  // clang cannot prove the strided rows independent; a sanitizer may still block it
 #pragma clang diagnostic push
