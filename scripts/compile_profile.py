@@ -8,7 +8,7 @@ time, the front end's share (parsing and template instantiation) against the bac
 how often each was instantiated. Template arguments are cut off, so that every instantiation of
 `Eigen::internal::generic_product_impl<...>` counts towards one row.
 
-  scripts/compile_profile.py [--opt -O2] [--top 25] [--cxx clang++-14] FILE.cpp [FILE.cpp ...]
+  scripts/compile_profile.py [--opt=-O2] [--top 25] [--cxx clang++-14] FILE.cpp [FILE.cpp ...]
 
 Generated sources (apps/pair_N_M.cpp) are under build/<preset>/apps/ once CMake has configured.
 Run from the repository root. Needs nothing but clang++-14 and python3.
@@ -76,7 +76,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("files", nargs="+", help="translation units to compile")
     ap.add_argument("--cxx", default="clang++-14", help="compiler with -ftime-trace (default clang++-14)")
-    ap.add_argument("--opt", default="-O2", help="optimisation flag (default -O2)")
+    ap.add_argument("--opt", default="-O2", help="optimisation flag, written --opt=-O1 (default -O2)")
     ap.add_argument("--top", type=int, default=25, help="template rows per file (default 25)")
     ap.add_argument("--extra", action="append", default=[], help="one more compiler flag (repeatable)")
     a = ap.parse_args()
