@@ -26,8 +26,9 @@ int main(int argc, char** argv) {
   Mapping<Arm5, Arm3> map(Arm5::uniform(), Arm3::uniform(), mcfg);
   const MappingReport fit = map.fit(data, align(data, Alignment::time), mcfg);
 
+  using Push3 = Env<Arm3, Task<Push>>;
   const auto own = evaluate(ppo.policy(), Push5{}, 50, 12345);
-  const auto moved = evaluate(make_transferred<Env<Arm3, Task<Push>>>(ppo.policy(), map), Env<Arm3, Task<Push>>{}, 50, 12345);
+  const auto moved = evaluate(make_transferred<Push3>(ppo.policy(), map), Push3{}, 50, 12345);
   std::printf("5-DoF Push after %lld steps: success %.3f; through Mapping<5, 3> (end-effector error %.4f): %.3f\n",
               static_cast<long long>(ppo.total_steps()), own.success_rate, fit.validation.ee_error_mean,
               moved.success_rate);
