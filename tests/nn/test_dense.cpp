@@ -109,19 +109,14 @@ TEST_CASE("Dense tiles large products without changing the result", "[nn][dense]
 
 namespace {
 
-template <class M>
-bool same_bits(const M& a, const M& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), sizeof(typename M::Scalar) * std::size_t(a.size())) == 0;
-}
-
 // Dense<S, In, Out>'s three products (forward, input gradient, weight gradient; overwrite and
-// accumulate) over a batch of B columns of a wider matrix, through `tiled_product` and through
-// `detail::typed_tiled_product`.
+// accumulate) through `detail::product`, on operands that are blocks of wider matrices, against
+// the same products evaluated by Eigen in double precision. The columns outside the result's
+// block must stay untouched.
 template <class S, int In, int Out>
-void check_views_match_typed_products(Index B, Rng& rng) {
+void check_products(Index B, Rng& rng) {
   using W = Eigen::Matrix<S, Out, In>;
-  const W w_store = normal_matrix(Out, In, rng).cast<S>();
+  const Eigen::Matrix<S, Eigen::Dynamic, 1> w_store = normal_matrix(Out * In, 1, rng).cast<S>();
   const Eigen::Map<const W> w(w_store.data());
   const Eigen::Matrix<S, In, Eigen::Dynamic> x_all = normal_matrix(In, B + 3, rng).cast<S>();
   const Eigen::Matrix<S, Out, Eigen::Dynamic> dy_all = normal_matrix(Out, B + 3, rng).cast<S>();
@@ -129,61 +124,71 @@ void check_views_match_typed_products(Index B, Rng& rng) {
   const auto dy = dy_all.middleCols(1, B);
   const Eigen::Matrix<S, Out, Eigen::Dynamic> y0 = normal_matrix(Out, B + 2, rng).cast<S>();
   const Eigen::Matrix<S, In, Eigen::Dynamic> dx0 = normal_matrix(In, B + 2, rng).cast<S>();
-  const W dw0 = normal_matrix(Out, In, rng).cast<S>();
+  const Eigen::Matrix<S, Eigen::Dynamic, 1> dw0_store = normal_matrix(Out * In, 1, rng).cast<S>();
+  const Eigen::Map<const W> dw0(dw0_store.data());
+  const Eigen::MatrixXd wd = w.template cast<double>(), xd = x.template cast<double>(), dyd = dy.template cast<double>();
   INFO("In = " << In << ", Out = " << Out << ", B = " << B << ", scalar of " << sizeof(S) << " bytes");
   for (const bool accumulate : {false, true}) {
     INFO("accumulate = " << accumulate);
-    Eigen::Matrix<S, Out, Eigen::Dynamic> y_view = y0, y_typed = y0;
-    Eigen::Matrix<S, In, Eigen::Dynamic> dx_view = dx0, dx_typed = dx0;
-    W dw_view = dw0, dw_typed = dw0;
-    auto yv = y_view.middleCols(1, B);
-    auto yt = y_typed.middleCols(1, B);
-    auto dxv = dx_view.middleCols(1, B);
-    auto dxt = dx_typed.middleCols(1, B);
-    Eigen::Map<W> dwv(dw_view.data()), dwt(dw_typed.data());
-    const auto products = [&](auto acc) {
-      constexpr bool A = decltype(acc)::value;
-      detail::tiled_product<A>(yv, w, x);
-      detail::typed_tiled_product<A>(yt, w, x);
-      detail::tiled_product<A>(dxv, w.transpose(), dy);
-      detail::typed_tiled_product<A>(dxt, w.transpose(), dy);
-      detail::tiled_product<A>(dwv, dy, x.transpose());
-      detail::typed_tiled_product<A>(dwt, dy, x.transpose());
+    Eigen::Matrix<S, Out, Eigen::Dynamic> y = y0;
+    Eigen::Matrix<S, In, Eigen::Dynamic> dx = dx0;
+    Eigen::Matrix<S, Eigen::Dynamic, 1> dw_store = dw0_store;
+    Eigen::Map<W> dw(dw_store.data());
+    if (accumulate) {
+      detail::product<true>(y.middleCols(1, B), w, x);
+      detail::product<true>(dx.middleCols(1, B), w.transpose(), dy);
+      detail::product<true>(dw, dy, x.transpose());
+    } else {
+      detail::product<false>(y.middleCols(1, B), w, x);
+      detail::product<false>(dx.middleCols(1, B), w.transpose(), dy);
+      detail::product<false>(dw, dy, x.transpose());
+    }
+    const double tol = std::is_same_v<S, float> ? 1e-5 : 1e-13;
+    const auto close = [&](const auto& got, Eigen::MatrixXd expected, const auto& initial) {
+      if (accumulate) expected += initial.template cast<double>();
+      const double scale = 1.0 + expected.cwiseAbs().maxCoeff();
+      return (got.template cast<double>() - expected).cwiseAbs().maxCoeff() <= tol * scale * std::sqrt(double(In + Out + B));
     };
-    if (accumulate) products(std::true_type{});
-    else products(std::false_type{});
-    CHECK(same_bits(y_view, y_typed));
-    CHECK(same_bits(dx_view, dx_typed));
-    CHECK(same_bits(dw_view, dw_typed));
-    // And they are the products (the columns outside the block untouched).
-    const S tol = std::is_same_v<S, float> ? S(1e-4) : S(1e-12);
-    Eigen::Matrix<S, Out, Eigen::Dynamic> y_expected = w * x;
-    if (accumulate) y_expected += y0.middleCols(1, B);
-    CHECK(y_view.middleCols(1, B).isApprox(y_expected, tol));
-    CHECK(y_view.col(0) == y0.col(0));
-    CHECK(y_view.col(B + 1) == y0.col(B + 1));
-    W dw_expected = dy * x.transpose();
-    if (accumulate) dw_expected += dw0;
-    CHECK(dw_view.isApprox(dw_expected, tol));
+    CHECK(close(y.middleCols(1, B), wd * xd, y0.middleCols(1, B)));
+    CHECK(close(dx.middleCols(1, B), wd.transpose() * dyd, dx0.middleCols(1, B)));
+    CHECK(close(dw, dyd * xd.transpose(), dw0));
+    CHECK(y.col(0) == y0.col(0));
+    CHECK(y.col(B + 1) == y0.col(B + 1));
+    CHECK(dx.col(0) == dx0.col(0));
+    CHECK(dx.col(B + 1) == dx0.col(B + 1));
   }
 }
 
 }  // namespace
 
-TEST_CASE("Dense's products through dynamic-size views equal the products on the layer's own types bit for bit",
-          "[nn][dense]") {
-  // The views (which let every layer shape share Eigen's kernels) must not change a single bit:
-  // the study's numbers were produced with the typed products. Layers of the study's networks:
-  // 4 and 12 inputs (the lazy product and GEMM forward), 3 outputs (a lazy input gradient over a
-  // compile-time depth of 3, which rounds differently on dynamic types), 1 output (row-major
-  // weights); and one wide enough to be tiled (depth 300 > 256). Each typed shape costs about
-  // 20 s of compile time, hence so few.
+TEST_CASE("Dense's products are right on every path of the kernel", "[nn][dense]") {
+  // The paths, by shape: one sample (B = 1) through the fixed-size kernels; the lazy product on
+  // the weight's own sizes (2 and 4 inputs), and in `gemm` after copying a row-major operand
+  // (the input gradient of 3 and 1 outputs, the weight gradient at B = 3); a matrix-vector
+  // product per row (the weight gradient of 3 and 1 outputs; a 1-output layer's weights are
+  // stored row-major) or per column (of 2 and 4 inputs); GEMM; and tiles (depth 300 > 256, and
+  // 200 rows over tiles of 64).
   Rng rng(21);
   for (const Index B : {Index(1), Index(3), Index(37), Index(256)}) {
-    check_views_match_typed_products<float, 4, 64>(B, rng);
-    check_views_match_typed_products<float, 12, 64>(B, rng);
-    check_views_match_typed_products<float, 64, 3>(B, rng);
-    check_views_match_typed_products<float, 64, 1>(B, rng);
+    check_products<float, 2, 64>(B, rng);
+    check_products<float, 4, 64>(B, rng);
+    check_products<float, 12, 64>(B, rng);
+    check_products<float, 64, 3>(B, rng);
+    check_products<float, 64, 1>(B, rng);
+    check_products<double, 64, 64>(B, rng);
   }
-  check_views_match_typed_products<float, 300, 20>(700, rng);
+  check_products<float, 300, 200>(700, rng);
+  check_products<double, 300, 20>(700, rng);
+}
+
+TEST_CASE("Dense's products read an expression that is not in memory", "[nn][dense]") {
+  // A product whose operand is an expression evaluates it first, with the same numbers.
+  Rng rng(22);
+  const Eigen::MatrixXf w = normal_matrix(5, 6, rng).cast<float>();
+  const Eigen::MatrixXf x = normal_matrix(6, 9, rng).cast<float>();
+  Eigen::MatrixXf direct(5, 9), via_expression(5, 9);
+  const Eigen::MatrixXf twice = 2.0f * x;
+  detail::product<false>(direct, w, twice);
+  detail::product<false>(via_expression, w, 2.0f * x);
+  CHECK(direct == via_expression);
 }

@@ -8,8 +8,10 @@
 /// `[W (column-major), b]`, and their gradients are views of the same layout into a flat gradient
 /// buffer. Copying a `Dense` copies the views, not the numbers.
 ///
-/// Products over a batch are Eigen matrix products (`.noalias()`; GEMM, or for skinny shapes
-/// Eigen's lazy or matrix-vector products, which are faster there), issued in tiles small enough
+/// Every product goes through one kernel on run-time shapes (`detail::gemm`), so that all layer
+/// shapes share one instantiation of Eigen's products per scalar: compile-time sizes stay in the
+/// layer's types and checks, not in the kernels. The kernel uses GEMM, or for skinny shapes
+/// Eigen's lazy or matrix-vector products, which are faster there, issued in tiles small enough
 /// that Eigen's packing buffers stay on the stack: a forward or backward pass allocates no heap
 /// memory whatever the batch size.
 #include <algorithm>
@@ -22,6 +24,11 @@
 
 namespace armxfer {
 
+/// @brief The revision of the order in which `Dense`'s products sum: networks of another revision
+/// compute the same functions with other rounding, so cached results carry it in their keys.
+/// 1: kernels on each layer's compile-time shapes; 2: one kernel on run-time shapes.
+inline constexpr int dense_kernel_revision = 2;
+
 namespace detail {
 
 /// Largest number of elements of one of Eigen's GEMM packing buffers that we let a product need:
@@ -32,72 +39,9 @@ inline constexpr Index gemm_tile_elements =
 
 /// Dimensions at or below which a product is not handed to Eigen's GEMM, which is slow for
 /// skinny shapes: a depth this small uses the coefficient-based (lazy) product, this few rows or
-/// columns one matrix-vector product per row or column. Measured on AVX-512 (float, 64-wide
-/// layers): 1.3x to 5x faster than GEMM for the input, output and gradient products of
-/// low-dimensional layers.
+/// columns one matrix-vector product per row or column.
 inline constexpr Index skinny_product_dim = 4;
-
-/// Whether a compile-time dimension may be at most `skinny_product_dim` at run time.
-constexpr bool may_be_skinny(int compile_time_dim) noexcept {
-  return compile_time_dim == Eigen::Dynamic || compile_time_dim <= skinny_product_dim;
-}
-
-/// `dst (+)= lhs * rhs` by the coefficient-based (lazy) product, for a depth of at most
-/// `skinny_product_dim`.
-template <bool Accumulate, class Dst, class Lhs, class Rhs>
-void lazy_product(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
-  if constexpr (Accumulate) {
-    dst.noalias() += lhs.lazyProduct(rhs);
-  } else {
-    dst.noalias() = lhs.lazyProduct(rhs);
-  }
-}
-
-/// `dst (+)= lhs * rhs` for one tile, with the kernel chosen by its shape. `SkinnyM`, `SkinnyK`
-/// and `SkinnyN`: whether the rows, the depth and the columns may be at most
-/// `skinny_product_dim` (from the untiled operands' compile-time sizes); kernels that can never
-/// be chosen are not instantiated.
-template <bool Accumulate, bool SkinnyM, bool SkinnyK, bool SkinnyN, class Dst, class Lhs, class Rhs>
-void product_kernel(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
-  const Index m = lhs.rows();
-  const Index k = lhs.cols();
-  const Index n = rhs.cols();
-  if constexpr (SkinnyK) {
-    if (k <= skinny_product_dim) {
-      lazy_product<Accumulate>(dst, lhs, rhs);
-      return;
-    }
-  }
-  if constexpr (SkinnyM) {
-    if (m <= skinny_product_dim) {
-      for (Index i = 0; i < m; ++i) {
-        if constexpr (Accumulate) {
-          dst.row(i).noalias() += lhs.row(i) * rhs;
-        } else {
-          dst.row(i).noalias() = lhs.row(i) * rhs;
-        }
-      }
-      return;
-    }
-  }
-  if constexpr (SkinnyN) {
-    if (n <= skinny_product_dim) {
-      for (Index j = 0; j < n; ++j) {
-        if constexpr (Accumulate) {
-          dst.col(j).noalias() += lhs * rhs.col(j);
-        } else {
-          dst.col(j).noalias() = lhs * rhs.col(j);
-        }
-      }
-      return;
-    }
-  }
-  if constexpr (Accumulate) {
-    dst.noalias() += lhs * rhs;
-  } else {
-    dst.noalias() = lhs * rhs;
-  }
-}
+static_assert(skinny_product_dim == 4, "lazy_product dispatches depths 1 to 4");
 
 /// The number of batch columns a layer processes at a time, so that one chunk of its input,
 /// output and gradients stays in cache between the steps of a pass.
@@ -110,57 +54,129 @@ void for_each_chunk(Index cols, F&& f) {
   for (Index j0 = 0; j0 < cols; j0 += batch_chunk) f(j0, std::min(batch_chunk, cols - j0));
 }
 
+/// A read-only matrix in memory with run-time sizes, unit inner stride and storage `Order`: the
+/// operand type of `gemm`.
+template <class Scalar, int Order>
+using ConstMatrixView =
+    Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Order>, 0, Eigen::OuterStride<>>;
+
+/// A writable column-major matrix in memory with run-time sizes: the result type of `gemm`.
+template <class Scalar>
+using MatrixView = Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>, 0, Eigen::OuterStride<>>;
+
 /// Whether `Xpr` is stored in memory with unit inner stride (a matrix, a map, a block or a
-/// transpose of one), so that `view` can show it as a strided map.
+/// transpose of one), so that it can be seen as a `ConstMatrixView`.
 template <class Xpr>
 inline constexpr bool viewable =
     (int(Eigen::internal::traits<Xpr>::Flags) & Eigen::DirectAccessBit) != 0 && Xpr::InnerStrideAtCompileTime == 1;
 
-/// The compile-time size a `view` gives to a dimension of compile-time size `n`: Eigen picks a
-/// product's kernel by whether each size is 1, small (below `EIGEN_CACHEFRIENDLY_PRODUCT_THRESHOLD`)
-/// or large (or dynamic), so small sizes are kept and large ones become `Eigen::Dynamic`.
-constexpr int view_size(int n) noexcept {
-  return n != Eigen::Dynamic && n < EIGEN_CACHEFRIENDLY_PRODUCT_THRESHOLD ? n : Eigen::Dynamic;
+/// The storage order of the `viewable` expression `Xpr`.
+template <class Xpr>
+inline constexpr int storage_order = (int(Xpr::Flags) & Eigen::RowMajorBit) ? Eigen::RowMajor : Eigen::ColMajor;
+
+/// The `viewable` expression `x` as a read-only matrix with run-time sizes (the same memory).
+template <class Xpr>
+ConstMatrixView<typename Xpr::Scalar, storage_order<Xpr>> const_view(const Xpr& x) {
+  static_assert(viewable<Xpr>, "const_view: the expression is not stored in memory with unit inner stride");
+  return {x.data(), x.rows(), x.cols(), Eigen::OuterStride<>(x.outerStride())};
 }
 
-/// The same memory as the `viewable` expression `x` (read-only where `x` is), as a strided map in
-/// `x`'s storage order whose compile-time sizes are `view_size` of `x`'s, except the product's
-/// depth (`KeepRows`, `KeepCols`), which keeps its own: it fixes the order in which Eigen sums a
-/// dot product (what a product with one row and one column at run time becomes). The products of
-/// `tiled_product` run on such views, so that layers of different shapes share Eigen's kernels.
-template <bool KeepRows, bool KeepCols, class Xpr>
-auto view(Xpr& x) {
-  using Plain = std::remove_const_t<Xpr>;
-  constexpr int rows = KeepRows ? int(Plain::RowsAtCompileTime) : view_size(Plain::RowsAtCompileTime);
-  constexpr int cols = KeepCols ? int(Plain::ColsAtCompileTime) : view_size(Plain::ColsAtCompileTime);
-  // Eigen stores a compile-time row vector row-major and a column vector column-major.
-  constexpr int order = (rows == 1 && cols != 1)   ? Eigen::RowMajor
-                        : (cols == 1 && rows != 1) ? Eigen::ColMajor
-                        : (int(Plain::Flags) & Eigen::RowMajorBit) ? Eigen::RowMajor
-                                                                   : Eigen::ColMajor;
-  using Matrix = Eigen::Matrix<typename Plain::Scalar, rows, cols, order>;
-  constexpr bool read_only =
-      std::is_const_v<Xpr> || (int(Eigen::internal::traits<Plain>::Flags) & Eigen::LvalueBit) == 0;
-  using Map = Eigen::Map<std::conditional_t<read_only, const Matrix, Matrix>, 0, Eigen::OuterStride<>>;
-  return Map(x.data(), x.rows(), x.cols(), Eigen::OuterStride<>(x.outerStride()));
+/// `dst (+)= lhs * rhs` by the coefficient-based (lazy) product for a depth `K` known at compile
+/// time, so that its sums unroll.
+template <int K, class Acc, class Dst, class Lhs, class Rhs>
+void lazy_product_of_depth(Acc, Dst& dst, const Lhs& lhs, const Rhs& rhs) {
+  using Scalar = typename Lhs::Scalar;
+  using LhsK = Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, K>, 0, Eigen::OuterStride<>>;
+  using RhsK = Eigen::Map<const Eigen::Matrix<Scalar, K, Eigen::Dynamic>, 0, Eigen::OuterStride<>>;
+  const LhsK l(lhs.data(), lhs.rows(), K, Eigen::OuterStride<>(lhs.outerStride()));
+  const RhsK r(rhs.data(), K, rhs.cols(), Eigen::OuterStride<>(rhs.outerStride()));
+  if constexpr (Acc::value) {
+    dst.noalias() += l.lazyProduct(r);
+  } else {
+    dst.noalias() = l.lazyProduct(r);
+  }
 }
 
-/// Calls `kernel(accumulate, dst_tile, lhs_tile, rhs_tile)` (`accumulate` a `std::bool_constant`)
-/// for the sub-products of `dst (+)= lhs * rhs` whose depth times rows and depth times columns are
-/// at most `gemm_tile_elements`: one call with the whole operands when they fit.
-template <bool Accumulate, class Dst, class Lhs, class Rhs, class Kernel>
-void for_each_tile(Dst& dst, const Lhs& lhs, const Rhs& rhs, Kernel&& kernel) {
-  constexpr Index budget = gemm_tile_elements<typename Dst::Scalar>;
+/// `dst (+)= lhs * rhs` (`Acc`: whether to accumulate) by the lazy product, for a depth of at
+/// most `skinny_product_dim`: `lhs` column-major (a transposed weight is first copied into a
+/// column-major buffer on the stack, a block of rows at a time, since the lazy product vectorizes
+/// only along a column-major left operand), `rhs` column-major (else copied the same way).
+template <class Acc, class Dst, class Lhs, class Rhs>
+void lazy_product(Acc acc, Dst& dst, const Lhs& lhs, const Rhs& rhs) {
+  using Scalar = typename Lhs::Scalar;
+  using ColMajor = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  constexpr Index block = 256;
+  if constexpr (int(Lhs::Flags) & Eigen::RowMajorBit) {
+    alignas(64) Scalar buffer[block * skinny_product_dim];
+    for (Index i0 = 0; i0 < lhs.rows(); i0 += block) {
+      const Index rows = std::min(block, lhs.rows() - i0);
+      Eigen::Map<ColMajor, Eigen::Aligned64> l(buffer, rows, lhs.cols());
+      l = lhs.middleRows(i0, rows);
+      auto d = dst.middleRows(i0, rows);
+      lazy_product(acc, d, l, rhs);
+    }
+  } else if constexpr (int(Rhs::Flags) & Eigen::RowMajorBit) {
+    alignas(64) Scalar buffer[block * skinny_product_dim];
+    for (Index j0 = 0; j0 < rhs.cols(); j0 += block) {
+      const Index cols = std::min(block, rhs.cols() - j0);
+      Eigen::Map<ColMajor, Eigen::Aligned64> r(buffer, rhs.rows(), cols);
+      r = rhs.middleCols(j0, cols);
+      auto d = dst.middleCols(j0, cols);
+      lazy_product(acc, d, lhs, r);
+    }
+  } else {
+    switch (lhs.cols()) {
+      case 1: lazy_product_of_depth<1>(acc, dst, lhs, rhs); break;
+      case 2: lazy_product_of_depth<2>(acc, dst, lhs, rhs); break;
+      case 3: lazy_product_of_depth<3>(acc, dst, lhs, rhs); break;
+      default: lazy_product_of_depth<4>(acc, dst, lhs, rhs); break;
+    }
+  }
+}
+
+/// `dst = lhs * rhs` (`accumulate` false) or `dst += lhs * rhs` (true), for matrices of any
+/// shape in memory: one instantiation per scalar and pair of storage orders serves every layer.
+///
+/// The product is issued in tiles whose depth times rows and depth times columns are at most
+/// `gemm_tile_elements`, so that Eigen's packing buffers and matrix-vector temporaries stay on
+/// the stack: no heap allocation. Each tile goes to the lazy product if its depth is at most
+/// `skinny_product_dim`, to one matrix-vector product per row or per column if it has that few
+/// rows or columns, and to Eigen's GEMM otherwise. `dst` must have `lhs.rows()` rows and `rhs.cols()` columns and
+/// must not alias `lhs` or `rhs`.
+template <class Scalar, int LhsOrder, int RhsOrder>
+void gemm(bool accumulate, MatrixView<Scalar> dst, const ConstMatrixView<Scalar, LhsOrder>& lhs,
+          const ConstMatrixView<Scalar, RhsOrder>& rhs) {
   const Index m = lhs.rows();
   const Index k = lhs.cols();
   const Index n = rhs.cols();
+  eigen_assert(rhs.rows() == k && dst.rows() == m && dst.cols() == n);
+  if (m == 0 || n == 0) return;
+  if (k == 0) {
+    if (!accumulate) dst.setZero();
+    return;
+  }
+  const auto tile = [](auto acc, auto&& d, const auto& l, const auto& r) {
+    const auto assign = [](auto&& to, auto&& product) {
+      if constexpr (decltype(acc)::value) {
+        to.noalias() += product;
+      } else {
+        to.noalias() = product;
+      }
+    };
+    if (l.cols() <= skinny_product_dim) {
+      lazy_product(acc, d, l, r);
+    } else if (l.rows() <= skinny_product_dim) {
+      for (Index i = 0; i < l.rows(); ++i) assign(d.row(i), l.row(i) * r);
+    } else if (r.cols() <= skinny_product_dim) {
+      for (Index j = 0; j < r.cols(); ++j) assign(d.col(j), l * r.col(j));
+    } else {
+      assign(d, l * r);
+    }
+  };
+  constexpr Index budget = gemm_tile_elements<Scalar>;
   const Index kt = std::min<Index>(k, 256);
   const Index mt = std::max<Index>(1, std::min<Index>(m, budget / kt));
   const Index nt = std::max<Index>(1, std::min<Index>(n, budget / kt));
-  if (kt == k && mt == m && nt == n) {  // one product: the common case for small layers
-    kernel(std::bool_constant<Accumulate>{}, dst, lhs, rhs);
-    return;
-  }
   for (Index k0 = 0; k0 < k; k0 += kt) {
     const Index kk = std::min(kt, k - k0);
     for (Index j0 = 0; j0 < n; j0 += nt) {
@@ -168,71 +184,80 @@ void for_each_tile(Dst& dst, const Lhs& lhs, const Rhs& rhs, Kernel&& kernel) {
       for (Index i0 = 0; i0 < m; i0 += mt) {
         const Index mm = std::min(mt, m - i0);
         auto d = dst.block(i0, j0, mm, nn);
-        if (Accumulate || k0 > 0) {
-          kernel(std::true_type{}, d, lhs.block(i0, k0, mm, kk), rhs.block(k0, j0, kk, nn));
+        const auto l = lhs.block(i0, k0, mm, kk);
+        const auto r = rhs.block(k0, j0, kk, nn);
+        if (accumulate || k0 > 0) {
+          tile(std::true_type{}, d, l, r);
         } else {
-          kernel(std::false_type{}, d, lhs.block(i0, k0, mm, kk), rhs.block(k0, j0, kk, nn));
+          tile(std::false_type{}, d, l, r);
         }
       }
     }
   }
 }
 
-/// `tiled_product`'s tiles and kernels on the operands' own (compile-time sized) types, without
-/// the views: its path for operands that are not in memory or a compile-time column, and the
-/// reference its views are tested against bit for bit.
+/// `dst (+)= lhs * rhs` for one sample through a layer: `lhs` a weight of compile-time size,
+/// `rhs` a vector. Eigen's fixed-size kernels, unrolled for small layers, are faster here than
+/// `gemm`'s and cheap to compile: the lazy product for at most `skinny_product_dim` inputs, one
+/// inner product per row for that few outputs, a matrix-vector product otherwise.
 template <bool Accumulate, class Dst, class Lhs, class Rhs>
-void typed_tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
-  [[maybe_unused]] constexpr bool sm = may_be_skinny(Lhs::RowsAtCompileTime);  // GCC sees no use in
-  [[maybe_unused]] constexpr bool sk = may_be_skinny(Lhs::ColsAtCompileTime);  // a lambda's template
-  [[maybe_unused]] constexpr bool sn = may_be_skinny(Rhs::ColsAtCompileTime);  // arguments
-  for_each_tile<Accumulate>(dst, lhs, rhs, [](auto acc, auto& d, const auto& l, const auto& r) {
-    product_kernel<decltype(acc)::value, sm, sk, sn>(d, l, r);
-  });
+void vector_product(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
+  const auto assign = [](auto&& to, auto&& p) {
+    if constexpr (Accumulate) {
+      to.noalias() += p;
+    } else {
+      to.noalias() = p;
+    }
+  };
+  if constexpr (Lhs::ColsAtCompileTime <= skinny_product_dim) {
+    assign(dst, lhs.lazyProduct(rhs));
+  } else if constexpr (Lhs::RowsAtCompileTime <= skinny_product_dim) {
+    for (Index i = 0; i < lhs.rows(); ++i) assign(dst.row(i), lhs.row(i) * rhs);
+  } else {
+    assign(dst, lhs * rhs);
+  }
 }
 
-/// `dst (+)= lhs * rhs`, split into sub-products (`for_each_tile`) that bound Eigen's packing
-/// buffers (`kc * mc`, `kc * nc`) and matrix-vector temporaries, so that they stay on the stack.
-/// With `Accumulate` false, `dst` is overwritten. `dst` must already have its final size and must
-/// not alias `lhs` or `rhs`.
-///
-/// Compile time: where all three operands are in memory (matrices, maps, blocks, transposes) and
-/// `rhs` is not a compile-time column, the matrix-vector and matrix-matrix products run on
-/// `view`s, which keep only the sizes that choose Eigen's kernels and the order of its sums (the
-/// depth, and sizes below 8), so layers of different shapes share Eigen's kernels. Eigen's
-/// blocking and loops depend on the run-time sizes, so the numbers are the same bit for bit as on
-/// the operands' own types (tested). The lazy product keeps the operands' own types: its unrolled
-/// sums depend on more than the depth.
+/// `dst (+)= lhs * rhs` for Eigen expressions: `dst` a writable matrix or block, `lhs` and `rhs`
+/// in memory (matrices, maps, blocks, transposes of them) or else evaluated into a temporary first
+/// (which allocates). With `Accumulate` false, `dst` is overwritten. Batches go to `gemm`, except
+/// where a layer's weight (`lhs` of compile-time size) meets one sample (`vector_product`) or has
+/// at most `skinny_product_dim` columns: then the lazy product on the weight's own sizes, whose
+/// sums unroll.
 template <bool Accumulate, class Dst, class Lhs, class Rhs>
-void tiled_product(Dst& dst, const Lhs& lhs, const Rhs& rhs) {
-  const Index m = lhs.rows();
-  const Index k = lhs.cols();
-  const Index n = rhs.cols();
-  if (m == 0 || n == 0) return;
-  if (k == 0) {
-    if constexpr (!Accumulate) dst.setZero();
-    return;
-  }
-  if constexpr (Rhs::ColsAtCompileTime != 1 && viewable<Dst> && viewable<Lhs> && viewable<Rhs>) {
-    constexpr bool sm = may_be_skinny(Lhs::RowsAtCompileTime);
-    constexpr bool sn = may_be_skinny(Rhs::ColsAtCompileTime);
-    if constexpr (may_be_skinny(Lhs::ColsAtCompileTime)) {
-      if (k <= skinny_product_dim) {
-        for_each_tile<Accumulate>(dst, lhs, rhs, [](auto acc, auto& d, const auto& l, const auto& r) {
-          lazy_product<decltype(acc)::value>(d, l, r);
-        });
+void product(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
+  using D = std::remove_reference_t<Dst>;
+  using Scalar = typename D::Scalar;
+  constexpr bool weight = Lhs::RowsAtCompileTime != Eigen::Dynamic && Lhs::ColsAtCompileTime != Eigen::Dynamic;
+  static_assert(viewable<D>, "product: the result must be a matrix in memory with unit inner stride");
+  if constexpr (weight && Rhs::ColsAtCompileTime == 1) {
+    vector_product<Accumulate>(dst, lhs, rhs);
+  } else if constexpr (!viewable<Lhs>) {
+    product<Accumulate>(dst, typename Lhs::PlainObject(lhs), rhs);
+  } else if constexpr (!viewable<Rhs>) {
+    product<Accumulate>(dst, lhs, typename Rhs::PlainObject(rhs));
+  } else if constexpr (storage_order<D> == Eigen::RowMajor) {
+    auto dst_t = dst.transpose();  // dst^T = rhs^T lhs^T, column-major
+    product<Accumulate>(dst_t, rhs.transpose(), lhs.transpose());
+  } else {
+    if constexpr (weight) {
+      if (rhs.cols() == 1) {
+        vector_product<Accumulate>(dst.col(0), lhs, rhs.col(0));
+        return;
+      }
+      if constexpr (Lhs::ColsAtCompileTime <= skinny_product_dim && storage_order<Lhs> == Eigen::ColMajor &&
+                    storage_order<Rhs> == Eigen::ColMajor) {
+        if constexpr (Accumulate) {
+          dst.noalias() += lhs.lazyProduct(rhs);
+        } else {
+          dst.noalias() = lhs.lazyProduct(rhs);
+        }
         return;
       }
     }
-    auto dst_view = view<false, false>(dst);
-    for_each_tile<Accumulate>(dst_view, view<false, true>(lhs), view<true, false>(rhs),
-                              [](auto acc, auto& d, const auto& l, const auto& r) {
-                                // A tile's block has run-time sizes, as on the operands' own types.
-                                product_kernel<decltype(acc)::value, sm, false, sn>(
-                                    view<false, false>(d), view<false, true>(l), view<true, false>(r));
-                              });
-  } else {
-    typed_tiled_product<Accumulate>(dst, lhs, rhs);
+    gemm<Scalar, storage_order<Lhs>, storage_order<Rhs>>(
+        Accumulate, MatrixView<Scalar>(dst.data(), dst.rows(), dst.cols(), Eigen::OuterStride<>(dst.outerStride())),
+        const_view(lhs), const_view(rhs));
   }
 }
 
@@ -362,7 +387,7 @@ class Dense {
     check_rows<Out>(dy);
     eigen_assert(x.cols() == dy.cols());
     auto dw = weight_grad();
-    detail::tiled_product<true>(dw, dy.derived(), x.derived().transpose());
+    detail::product<true>(dw, dy.derived(), x.derived().transpose());
     bias_grad() += dy.rowwise().sum();
   }
 
@@ -376,7 +401,7 @@ class Dense {
     check_rows<Out>(dy);
     auto& out = detail::writable(dx);
     out.resize(In, dy.cols());
-    detail::tiled_product<false>(out, weight().transpose(), dy.derived());
+    detail::product<false>(out, weight().transpose(), dy.derived());
   }
 
   /// @brief The backward pass: accumulates `dL/dW`, `dL/db` and writes `dx = W^T dy`.
@@ -415,7 +440,7 @@ class Dense {
  private:
   template <class Act, class X, class Y>
   void forward_chunk(const X& x, Y&& y) const {
-    detail::tiled_product<false>(y, weight(), x);
+    detail::product<false>(y, weight(), x);
     y.colwise() += bias();
     Act::forward(y);
   }
