@@ -371,8 +371,10 @@ class Study {
   };
 
   Stage stage(const std::string& name, const std::string& text) {
-    Stage st = make_stage(stages_, name, concat("armxfer ", library_version, " N=", N, " M=", M, "\n", text));
-    descriptions_[st.dir.string()] = concat("armxfer ", library_version, " N=", N, " M=", M, "\n", text);
+    const std::string description = concat("armxfer ", library_version, " dense_kernel_revision=",
+                                           dense_kernel_revision, " N=", N, " M=", M, "\n", text);
+    Stage st = make_stage(stages_, name, description);
+    descriptions_[st.dir.string()] = description;
     return st;
   }
 
