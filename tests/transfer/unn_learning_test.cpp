@@ -73,8 +73,9 @@ TEST_CASE("UNN transfer 2 -> 3 DoF Reach: aligned zero-shot and PPO with the tas
   CHECK(tuned.policy.net.task_module_frozen());
   CHECK(tuned.policy.net.task_module_params() == src.policy.net.task_module_params());
   CHECK(rep.validation.total < rep.initial_validation.total);
-  // Bounds 0.05 below the values printed above (success over 200 episodes).
+  // Bounds 0.05 below the lowest values printed above over the summation orders measured (success
+  // over 200 episodes): this pipeline of three fits moves by up to 0.08 with the order of a sum.
   CHECK(before < 0.05);
-  CHECK(zero_shot >= 0.69);
-  CHECK(after >= 0.77);
+  CHECK(zero_shot >= 0.62);
+  CHECK(after >= 0.695);
 }
