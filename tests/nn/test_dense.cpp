@@ -4,7 +4,7 @@
 #include <armxfer/nn/gradient_check.hpp>
 #include <catch2/catch.hpp>
 
-#include <cstring>
+#include <cmath>
 #include <type_traits>
 
 using namespace armxfer;
@@ -126,7 +126,9 @@ void check_products(Index B, Rng& rng) {
   const Eigen::Matrix<S, In, Eigen::Dynamic> dx0 = normal_matrix(In, B + 2, rng).cast<S>();
   const Eigen::Matrix<S, Eigen::Dynamic, 1> dw0_store = normal_matrix(Out * In, 1, rng).cast<S>();
   const Eigen::Map<const W> dw0(dw0_store.data());
-  const Eigen::MatrixXd wd = w.template cast<double>(), xd = x.template cast<double>(), dyd = dy.template cast<double>();
+  const Eigen::MatrixXd wd = w.template cast<double>();
+  const Eigen::MatrixXd xd = x.template cast<double>();
+  const Eigen::MatrixXd dyd = dy.template cast<double>();
   INFO("In = " << In << ", Out = " << Out << ", B = " << B << ", scalar of " << sizeof(S) << " bytes");
   for (const bool accumulate : {false, true}) {
     INFO("accumulate = " << accumulate);
@@ -147,7 +149,8 @@ void check_products(Index B, Rng& rng) {
     const auto close = [&](const auto& got, Eigen::MatrixXd expected, const auto& initial) {
       if (accumulate) expected += initial.template cast<double>();
       const double scale = 1.0 + expected.cwiseAbs().maxCoeff();
-      return (got.template cast<double>() - expected).cwiseAbs().maxCoeff() <= tol * scale * std::sqrt(double(In + Out + B));
+      const double error = (got.template cast<double>() - expected).cwiseAbs().maxCoeff();
+      return error <= tol * scale * std::sqrt(double(In + Out + B));
     };
     CHECK(close(y.middleCols(1, B), wd * xd, y0.middleCols(1, B)));
     CHECK(close(dx.middleCols(1, B), wd.transpose() * dyd, dx0.middleCols(1, B)));

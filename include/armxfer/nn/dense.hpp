@@ -141,8 +141,8 @@ void lazy_product(Acc acc, Dst& dst, const Lhs& lhs, const Rhs& rhs) {
 /// `gemm_tile_elements`, so that Eigen's packing buffers and matrix-vector temporaries stay on
 /// the stack: no heap allocation. Each tile goes to the lazy product if its depth is at most
 /// `skinny_product_dim`, to one matrix-vector product per row or per column if it has that few
-/// rows or columns, and to Eigen's GEMM otherwise. `dst` must have `lhs.rows()` rows and `rhs.cols()` columns and
-/// must not alias `lhs` or `rhs`.
+/// rows or columns, and to Eigen's GEMM otherwise. `dst` must have `lhs.rows()` rows and
+/// `rhs.cols()` columns and must not alias `lhs` or `rhs`.
 template <class Scalar, int LhsOrder, int RhsOrder>
 void gemm(bool accumulate, MatrixView<Scalar> dst, const ConstMatrixView<Scalar, LhsOrder>& lhs,
           const ConstMatrixView<Scalar, RhsOrder>& rhs) {
