@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""Runtime of two builds, measured interleaved: A, B, A, B, ... on the same machine.
+"""Runtime of two builds, measured interleaved: A, B, B, A, A, B, ... on the same machine.
 
 For each suite (bench_rl, bench_env, bench_transfer) and a filter of its benchmarks, runs the
-binary of build A, then that of build B, `--rounds` times, and prints per benchmark the median
+binaries of builds A and B `--rounds` times, A first in even rounds and B first in odd ones (the
+first run of a round tends to be slower on this machine), and prints per benchmark the median
 time per iteration of each build and B's change against A (negative: B is faster).
 
   scripts/bench_interleaved.py OLD_BUILD_DIR NEW_BUILD_DIR [--rounds 5] [--min-time 0.3]
@@ -43,9 +44,10 @@ def main():
             if not os.access(b, os.X_OK):
                 sys.exit(f"bench_interleaved: {b} is not an executable (build target {suite})")
         times = [{}, {}]
-        for _ in range(args.rounds):
-            for i, b in enumerate(bins):
-                for name, t in run(b, flt, args.min_time).items():
+        for r in range(args.rounds):
+            # A then B in even rounds, B then A in odd ones, so that neither always runs first.
+            for i in ((0, 1) if r % 2 == 0 else (1, 0)):
+                for name, t in run(bins[i], flt, args.min_time).items():
                     times[i].setdefault(name, []).append(t)
         for name in times[0]:
             a, b = statistics.median(times[0][name]), statistics.median(times[1].get(name, [float("nan")]))
