@@ -81,6 +81,17 @@ ConstMatrixView<typename Xpr::Scalar, storage_order<Xpr>> const_view(const Xpr& 
   return {x.data(), x.rows(), x.cols(), Eigen::OuterStride<>(x.outerStride())};
 }
 
+/// `to += product` (`Accumulate`) or `to = product`, without a temporary (`to` must not alias the
+/// product's operands).
+template <bool Accumulate, class To, class Product>
+void assign_product(To&& to, const Product& product) {
+  if constexpr (Accumulate) {
+    to.noalias() += product;
+  } else {
+    to.noalias() = product;
+  }
+}
+
 /// `dst (+)= lhs * rhs` by the coefficient-based (lazy) product for a depth `K` known at compile
 /// time, so that its sums unroll.
 template <int K, class Acc, class Dst, class Lhs, class Rhs>
@@ -90,11 +101,7 @@ void lazy_product_of_depth(Acc, Dst& dst, const Lhs& lhs, const Rhs& rhs) {
   using RhsK = Eigen::Map<const Eigen::Matrix<Scalar, K, Eigen::Dynamic>, 0, Eigen::OuterStride<>>;
   const LhsK l(lhs.data(), lhs.rows(), K, Eigen::OuterStride<>(lhs.outerStride()));
   const RhsK r(rhs.data(), K, rhs.cols(), Eigen::OuterStride<>(rhs.outerStride()));
-  if constexpr (Acc::value) {
-    dst.noalias() += l.lazyProduct(r);
-  } else {
-    dst.noalias() = l.lazyProduct(r);
-  }
+  assign_product<Acc::value>(dst, l.lazyProduct(r));
 }
 
 /// `dst (+)= lhs * rhs` (`Acc`: whether to accumulate) by the lazy product, for a depth of at
@@ -156,21 +163,15 @@ void gemm(bool accumulate, MatrixView<Scalar> dst, const ConstMatrixView<Scalar,
     return;
   }
   const auto tile = [](auto acc, auto&& d, const auto& l, const auto& r) {
-    const auto assign = [](auto&& to, auto&& product) {
-      if constexpr (decltype(acc)::value) {
-        to.noalias() += product;
-      } else {
-        to.noalias() = product;
-      }
-    };
+    constexpr bool A = decltype(acc)::value;
     if (l.cols() <= skinny_product_dim) {
       lazy_product(acc, d, l, r);
     } else if (l.rows() <= skinny_product_dim) {
-      for (Index i = 0; i < l.rows(); ++i) assign(d.row(i), l.row(i) * r);
+      for (Index i = 0; i < l.rows(); ++i) assign_product<A>(d.row(i), l.row(i) * r);
     } else if (r.cols() <= skinny_product_dim) {
-      for (Index j = 0; j < r.cols(); ++j) assign(d.col(j), l * r.col(j));
+      for (Index j = 0; j < r.cols(); ++j) assign_product<A>(d.col(j), l * r.col(j));
     } else {
-      assign(d, l * r);
+      assign_product<A>(d, l * r);
     }
   };
   constexpr Index budget = gemm_tile_elements<Scalar>;
@@ -202,19 +203,12 @@ void gemm(bool accumulate, MatrixView<Scalar> dst, const ConstMatrixView<Scalar,
 /// inner product per row for that few outputs, a matrix-vector product otherwise.
 template <bool Accumulate, class Dst, class Lhs, class Rhs>
 void vector_product(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
-  const auto assign = [](auto&& to, auto&& p) {
-    if constexpr (Accumulate) {
-      to.noalias() += p;
-    } else {
-      to.noalias() = p;
-    }
-  };
   if constexpr (Lhs::ColsAtCompileTime <= skinny_product_dim) {
-    assign(dst, lhs.lazyProduct(rhs));
+    assign_product<Accumulate>(dst, lhs.lazyProduct(rhs));
   } else if constexpr (Lhs::RowsAtCompileTime <= skinny_product_dim) {
-    for (Index i = 0; i < lhs.rows(); ++i) assign(dst.row(i), lhs.row(i) * rhs);
+    for (Index i = 0; i < lhs.rows(); ++i) assign_product<Accumulate>(dst.row(i), lhs.row(i) * rhs);
   } else {
-    assign(dst, lhs * rhs);
+    assign_product<Accumulate>(dst, lhs * rhs);
   }
 }
 
@@ -247,11 +241,7 @@ void product(Dst&& dst, const Lhs& lhs, const Rhs& rhs) {
       }
       if constexpr (Lhs::ColsAtCompileTime <= skinny_product_dim && storage_order<Lhs> == Eigen::ColMajor &&
                     storage_order<Rhs> == Eigen::ColMajor) {
-        if constexpr (Accumulate) {
-          dst.noalias() += lhs.lazyProduct(rhs);
-        } else {
-          dst.noalias() = lhs.lazyProduct(rhs);
-        }
+        assign_product<Accumulate>(dst, lhs.lazyProduct(rhs));
         return;
       }
     }
