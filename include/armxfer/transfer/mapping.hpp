@@ -514,13 +514,7 @@ class Mapping {
   }
 
   /// Orthogonal initialisation of the four networks from `seed` (one derived stream each).
-  void initialize(std::uint64_t seed) {
-    Rng r0(derive_seed(seed, 10)), r1(derive_seed(seed, 11)), r2(derive_seed(seed, 12)), r3(derive_seed(seed, 13));
-    ts_.init_orthogonal(r0);
-    tsi_.init_orthogonal(r1);
-    ta_.init_orthogonal(r2);
-    tai_.init_orthogonal(r3);
-  }
+  void initialize(std::uint64_t seed);
 
   // ---- inference (ArmMapping) ----------------------------------------------------------------
 
@@ -631,57 +625,7 @@ class Mapping {
   /// Throws `std::invalid_argument` for a bad config, no pairs, a pair index outside
   /// `d`, or a dataset recorded with other link lengths than this mapping's arms; `NumericalError`
   /// when a loss becomes non-finite.
-  MappingReport fit(const Dataset& d, const IndexPairs& pairs, const Config& config) {
-    config.validate();
-    require(!pairs.empty(), "Mapping::fit: pairs.size()", pairs.size(), "must be > 0");
-    check_links(d);
-    for (const IndexPair& p : pairs)
-      require(p.src >= 0 && p.src < d.size() && p.dst >= 0 && p.dst < d.size(), "Mapping::fit: pair",
-              concat(p.src, ",", p.dst), concat("indices must be in [0, ", d.size(), ")"));
-    config_ = config;
-    const auto t0 = std::chrono::steady_clock::now();
-    MappingReport rep;
-    IndexPairs train, valid;
-    ParamVector best;
-    for (int r = 0; r < config_.restarts; ++r) {
-      // Restart 0 draws from `seed` itself, so that one restart is the fit as it was before.
-      const std::uint64_t seed = r == 0 ? config_.seed : derive_seed(config_.seed, 100 + std::uint64_t(r));
-      IndexPairs tr, va;
-      split_train_validation(d, pairs, config_.validation_fraction, seed, tr, va);
-      Batch all;
-      gather(d, tr, all);
-      Index steps = 0;
-      std::vector<double> history = train_from(seed, all, steps);
-      const MappingErrors held = measure_mapping(*this, d, va.empty() ? tr : va, src_, dst_);
-      const double error = held.joint_pair_error;
-      if (!std::isfinite(error))
-        throw NumericalError(concat("Mapping::fit: non-finite held-out joint pair error ", error, " after restart ", r));
-      rep.restart_errors.push_back(error);
-      if (r == 0 || error < rep.restart_errors[std::size_t(rep.restart)]) {
-        rep.restart = r;
-        rep.loss_history = std::move(history);
-        rep.steps = steps;
-        // Without held-out pairs the criterion was measured on the training pairs; the report's
-        // validation errors stay NaN then.
-        rep.validation = va.empty() ? MappingErrors{} : held;
-        train = std::move(tr);
-        valid = std::move(va);
-        best = parameters();
-      }
-    }
-    set_parameters(best);
-    rep.epochs = config_.epochs;
-    rep.train_pairs = static_cast<Index>(train.size());
-    rep.validation_pairs = static_cast<Index>(valid.size());
-    rep.train_loss = rep.loss_history.back();
-    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    // Training errors on at most `max_measured_train_pairs` pairs (every k-th), to bound the cost.
-    const std::size_t stride = (train.size() + max_measured_train_pairs - 1) / max_measured_train_pairs;
-    IndexPairs sub;
-    for (std::size_t k = 0; k < train.size(); k += std::max<std::size_t>(1, stride)) sub.push_back(train[k]);
-    rep.train = measure_mapping(*this, d, sub, src_, dst_);
-    return rep;
-  }
+  MappingReport fit(const Dataset& d, const IndexPairs& pairs, const Config& config);
 
   /// `fit` measures `MappingReport::train` on at most this many training pairs (every k-th).
   static constexpr std::size_t max_measured_train_pairs = 5000;
@@ -742,62 +686,13 @@ class Mapping {
 
   /// Writes the mapping (configuration, both arms' link lengths, all parameters) to `path`
   /// atomically, as a container of kind `mapping` with `shape_tag()`.
-  void save(const std::filesystem::path& path) const {
-    ByteWriter w;
-    const KeyValues kv = to_key_values(config_);
-    w.write(static_cast<std::uint64_t>(kv.size()));
-    for (const auto& [k, v] : kv) w.write_string(k).write_string(v);
-    Vector<Scalar, src_dof> ls;
-    Vector<Scalar, dst_dof> ld;
-    for (int i = 0; i < src_dof; ++i) ls[i] = src_.length(i);
-    for (int i = 0; i < dst_dof; ++i) ld[i] = dst_.length(i);
-    w.write_matrix(ls).write_matrix(ld);
-    w.write_matrix(ts_.params()).write_matrix(tsi_.params()).write_matrix(ta_.params()).write_matrix(tai_.params());
-    save_container(path, file_kind, shape_tag(), w.bytes());
-  }
+  void save(const std::filesystem::path& path) const;
 
   /// Reads a mapping written by `save` for the same arm sizes, hidden width and scalar type.
   /// Throws `IoError` when the file cannot be read and `FormatError` when it is refused (bad
   /// magic, version, truncated, checksum, another kind, a mapping between other arms, naming each
   /// size that differs, or an inconsistent payload).
-  [[nodiscard]] static Mapping load(const std::filesystem::path& path) {
-    const Bytes payload = detail::load_checked_container(path, file_kind, shape_tag(), "mapping written");
-    try {
-      ByteReader r(payload);
-      const auto count = r.read<std::uint64_t>("config entry count");
-      if (count > 1024) throw FormatError(concat("corrupt data: ", count, " config entries"));
-      KeyValues kv;
-      for (std::uint64_t i = 0; i < count; ++i) {
-        std::string k = r.read_string("config key");
-        std::string v = r.read_string("config value");
-        kv.emplace_back(std::move(k), std::move(v));
-      }
-      Config cfg;
-      try {
-        from_key_values(cfg, kv);
-        cfg.validate();
-      } catch (const std::invalid_argument& e) {
-        throw FormatError(concat("corrupt data: config: ", e.what()));
-      }
-      const auto ls = r.read_matrix<Vector<Scalar, src_dof>>("source link lengths");
-      const auto ld = r.read_matrix<Vector<Scalar, dst_dof>>("target link lengths");
-      if (!ls.allFinite() || !ld.allFinite() || (ls.array() <= Scalar(0)).any() || (ld.array() <= Scalar(0)).any())
-        throw FormatError("corrupt data: link lengths must be finite and > 0");
-      std::array<Scalar, src_dof> as;
-      std::array<Scalar, dst_dof> ad;
-      for (int i = 0; i < src_dof; ++i) as[std::size_t(i)] = ls[i];
-      for (int i = 0; i < dst_dof; ++i) ad[std::size_t(i)] = ld[i];
-      Mapping m(SrcArm(as), DstArm(ad), cfg);
-      read_params(r, m.ts_, "T_s parameters");
-      read_params(r, m.tsi_, "T_s^-1 parameters");
-      read_params(r, m.ta_, "T_a parameters");
-      read_params(r, m.tai_, "T_a^-1 parameters");
-      r.expect_end("the mapping");
-      return m;
-    } catch (const FormatError& e) {
-      throw FormatError(concat(path.string(), ": ", e.what()));
-    }
-  }
+  [[nodiscard]] static Mapping load(const std::filesystem::path& path);
 
   // ---- accessors --------------------------------------------------------------------------------
 
@@ -919,60 +814,7 @@ class Mapping {
   // One fit from networks initialised from `seed`: `epochs` passes of shuffled mini-batches of
   // `all` (plus the kinematic samples), Adam per network; returns the mean loss of every epoch
   // and sets `steps` to the Adam steps taken per network.
-  std::vector<double> train_from(std::uint64_t seed, const Batch& all, Index& steps) {
-    initialize(seed);
-    const Index n = all.size();
-    const Index bs = std::min<Index>(config_.batch_size, n);
-    const Index per_epoch = std::max<Index>(1, n / bs);
-    const Index total = per_epoch * config_.epochs;
-    typename Adam<Scalar>::Config ac;
-    ac.lr = Scalar(config_.learning_rate);
-    Adam<Scalar> o0(JointNet::num_params, ac), o1(JointInverseNet::num_params, ac), o2(ActionNet::num_params, ac),
-        o3(ActionInverseNet::num_params, ac);
-    std::vector<Index> order(static_cast<std::size_t>(n));
-    for (Index i = 0; i < n; ++i) order[std::size_t(i)] = i;
-    Rng shuffle_rng(derive_seed(seed, 2)), sample_rng(derive_seed(seed, 3));
-    const Index ks = config_.kinematic_samples;
-    Batch batch;
-    batch.resize(bs + ks);
-    batch.pair_mask.tail(ks).setZero();
-    batch.action_mask.tail(ks).setOnes();
-    std::vector<double> history;
-    Index step = 0;
-    for (int epoch = 0; epoch < config_.epochs; ++epoch) {
-      for (Index i = n - 1; i > 0; --i) std::swap(order[std::size_t(i)], order[shuffle_rng.below(std::uint64_t(i + 1))]);
-      double sum = 0;
-      for (Index k = 0; k < per_epoch; ++k, ++step) {
-        for (Index c = 0; c < bs; ++c) {
-          const Index j = order[std::size_t(k * bs + c)];
-          batch.src_joints.col(c) = all.src_joints.col(j);
-          batch.dst_joints.col(c) = all.dst_joints.col(j);
-          batch.src_actions.col(c) = all.src_actions.col(j);
-          batch.dst_actions.col(c) = all.dst_actions.col(j);
-          batch.action_mask[c] = all.action_mask[j];
-        }
-        for (Index c = bs; c < bs + ks; ++c) {
-          for (int i = 0; i < src_dof; ++i) batch.src_joints(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
-          for (int i = 0; i < dst_dof; ++i) batch.dst_joints(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
-          for (int i = 0; i < src_dof; ++i) batch.src_actions(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
-          for (int i = 0; i < dst_dof; ++i) batch.dst_actions(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
-        }
-        const double loss = loss_and_gradient(batch);
-        if (!std::isfinite(loss))
-          throw NumericalError(concat("Mapping::fit: non-finite loss ", loss, " at epoch ", epoch, ", step ", step));
-        sum += loss;
-        const double frac = total > 1 ? double(step) / double(total - 1) : 0.0;
-        const Scalar lr = Scalar(config_.learning_rate * (1.0 - (1.0 - config_.final_lr_fraction) * frac));
-        apply(o0, ts_, lr);
-        apply(o1, tsi_, lr);
-        apply(o2, ta_, lr);
-        apply(o3, tai_, lr);
-      }
-      history.push_back(sum / double(per_epoch));
-    }
-    steps = step;
-    return history;
-  }
+  std::vector<double> train_from(std::uint64_t seed, const Batch& all, Index& steps);
 
   void check_links(const Dataset& d) const {
     for (int i = 0; i < src_dof; ++i)
@@ -986,153 +828,7 @@ class Mapping {
   }
 
   // The loss of this file's description; gradients into the networks' grads() when `grad`.
-  double evaluate_loss(const Batch& b, bool grad) {
-    constexpr int N = src_dof, M = dst_dof;
-    const Index B = b.size();
-    require(B > 0, "Mapping::loss: batch size", B, "must be > 0");
-    require(b.action_mask.size() == B && b.pair_mask.size() == B, "Mapping::loss: mask sizes",
-            concat(b.action_mask.size(), ",", b.pair_mask.size()), concat("must equal the batch size ", B));
-    const Scalar pi = pi_v<Scalar>, inv_rs = Scalar(1) / src_.reach(), inv_rd = Scalar(1) / dst_.reach();
-    const double wp = config_.w_pair, wc = config_.w_cycle, wk = config_.w_kinematic;
-    // Pair and cycle terms: means over the P aligned pairs; kinematic terms: over all B columns.
-    const Scalar P = std::max(Scalar(1), b.pair_mask.sum());
-    const Scalar sp = Scalar(2) / P;          // d/dr of (1/P) |r|^2 is (2/P) r
-    const Scalar sc = Scalar(2) / Scalar(B);
-    if (grad) {
-      ts_.zero_grad();
-      tsi_.zero_grad();
-      ta_.zero_grad();
-      tai_.zero_grad();
-    }
-    double L = 0;
-
-    // ---- joints: [T_s(s') | T_s(T_s^-1(s))] and [T_s^-1(s) | T_s^-1(T_s(s'))] -------------------
-    // The first outputs come from copies of the networks, so that each network's own batched
-    // pass always has 2B columns (its workspace is then never resized).
-    pre_ts_.params() = ts_.params();
-    pre_tsi_.params() = tsi_.params();
-    pre_ta_.params() = ta_.params();
-    pre_tai_.params() = tai_.params();
-    y1_ = wrapped(pre_ts_.forward(b.dst_joints));   // T_s(s'), wrapped as map_joints does
-    y2_ = wrapped(pre_tsi_.forward(b.src_joints));  // T_s^-1(s)
-    in_s_.resize(M, 2 * B);
-    in_s_ << b.dst_joints, y2_;
-    in_si_.resize(N, 2 * B);
-    in_si_ << b.src_joints, y1_;
-    const auto& out_s = ts_.forward(in_s_);     // [y1 | z2]
-    const auto& out_si = tsi_.forward(in_si_);  // [y2 | z1]
-    g_s_.setZero(N, 2 * B);
-    g_si_.setZero(M, 2 * B);
-    {
-      // Joint residuals are angle differences: wrapped to [-1, 1) (normalised units).
-      // Masked by pair_mask (0 or 1, so r * p * p = r * p in the gradients).
-      const auto& pm = b.pair_mask;
-      const auto r1 = (wrapped(out_s.leftCols(B) - b.src_joints).array().rowwise() * pm).matrix().eval();
-      const auto r2 = (wrapped(out_si.leftCols(B) - b.dst_joints).array().rowwise() * pm).matrix().eval();
-      const auto c2 = (wrapped(out_s.rightCols(B) - b.src_joints).array().rowwise() * pm).matrix().eval();
-      const auto c1 = (wrapped(out_si.rightCols(B) - b.dst_joints).array().rowwise() * pm).matrix().eval();
-      L += wp * double(r1.squaredNorm() + r2.squaredNorm()) / double(P) +
-           wc * double(c1.squaredNorm() + c2.squaredNorm()) / double(P);
-      g_s_.leftCols(B) = Scalar(wp) * sp * r1;
-      g_si_.leftCols(B) = Scalar(wp) * sp * r2;
-      g_s_.rightCols(B) = Scalar(wc) * sp * c2;
-      g_si_.rightCols(B) = Scalar(wc) * sp * c1;
-      if (wk > 0) {
-        for (Index c = 0; c < B; ++c) {
-          const typename SrcArm::Configuration qs = y1_.col(c) * pi;
-          const typename DstArm::Configuration qd = b.dst_joints.col(c) * pi;
-          const Vector<Scalar, 2> e = src_.end_effector(qs) * inv_rs - dst_.end_effector(qd) * inv_rd;
-          L += wk * e.squaredNorm() / double(B);
-          g_s_.col(c) += Scalar(wk) * sc * (pi * inv_rs) * (src_.jacobian(qs).transpose() * e);
-          const typename DstArm::Configuration qd2 = y2_.col(c) * pi;
-          const typename SrcArm::Configuration qs2 = b.src_joints.col(c) * pi;
-          const Vector<Scalar, 2> e2 = dst_.end_effector(qd2) * inv_rd - src_.end_effector(qs2) * inv_rs;
-          L += wk * e2.squaredNorm() / double(B);
-          g_si_.col(c) += Scalar(wk) * sc * (pi * inv_rd) * (dst_.jacobian(qd2).transpose() * e2);
-        }
-      }
-    }
-
-    // ---- actions --------------------------------------------------------------------------------
-    const bool cond = config_.conditioned_action;
-    in_a_.resize(N + M, 2 * B);
-    in_ai_.resize(M + N, 2 * B);
-    in_a_.topLeftCorner(N, B) = b.src_actions;
-    in_ai_.topLeftCorner(M, B) = b.dst_actions;
-    if (cond) {
-      in_a_.bottomLeftCorner(M, B) = b.dst_joints;
-      in_a_.bottomRightCorner(M, B) = b.dst_joints;
-      in_ai_.bottomLeftCorner(N, B) = b.src_joints;
-      in_ai_.bottomRightCorner(N, B) = b.src_joints;
-    } else {
-      in_a_.bottomRows(M).setZero();
-      in_ai_.bottomRows(N).setZero();
-    }
-    u1_ = pre_ta_.forward(in_a_.leftCols(B));    // T_a(a, s')
-    u2_ = pre_tai_.forward(in_ai_.leftCols(B));  // T_a^-1(a', s)
-    in_a_.topRightCorner(N, B) = u2_;
-    in_ai_.topRightCorner(M, B) = u1_;
-    const auto& out_a = ta_.forward(in_a_);    // [u1 | v2]
-    const auto& out_ai = tai_.forward(in_ai_); // [u2 | v1]
-    g_a_.setZero(M, 2 * B);
-    g_ai_.setZero(N, 2 * B);
-    {
-      const auto pam = (b.action_mask * b.pair_mask).eval();
-      const auto r1 = ((out_a.leftCols(B) - b.dst_actions).array().rowwise() * pam).matrix().eval();
-      const auto r2 = ((out_ai.leftCols(B) - b.src_actions).array().rowwise() * pam).matrix().eval();
-      const auto c1 = ((out_ai.rightCols(B) - b.src_actions).array().rowwise() * b.pair_mask).matrix().eval();
-      const auto c2 = ((out_a.rightCols(B) - b.dst_actions).array().rowwise() * b.pair_mask).matrix().eval();
-      L += wp * double(r1.squaredNorm() + r2.squaredNorm()) / double(P) +
-           wc * double(c1.squaredNorm() + c2.squaredNorm()) / double(P);
-      g_a_.leftCols(B) = Scalar(wp) * sp * r1;  // the masks are 0 or 1: r * m * m = r * m
-      g_ai_.leftCols(B) = Scalar(wp) * sp * r2;
-      g_a_.rightCols(B) = Scalar(wc) * sp * c2;
-      g_ai_.rightCols(B) = Scalar(wc) * sp * c1;
-      if (wk > 0) {
-        // T_a at target joints s' meets the source arm at T_s(s') (as in a Transferred policy),
-        // T_a^-1 at source joints s meets the target arm at T_s^-1(s); the gradient also flows
-        // through those Jacobians' arguments into T_s and T_s^-1.
-        for (Index c = 0; c < B; ++c) {
-          if (b.action_mask[c] == Scalar(0)) continue;
-          const typename SrcArm::Configuration qs = b.src_joints.col(c) * pi, qs_map = y1_.col(c) * pi;
-          const typename DstArm::Configuration qd = b.dst_joints.col(c) * pi, qd_map = y2_.col(c) * pi;
-          const Vector<Scalar, src_dof> a = b.src_actions.col(c);
-          const Vector<Scalar, dst_dof> ad = b.dst_actions.col(c);
-          const typename DstArm::Jacobian Jd = dst_.jacobian(qd);
-          const typename SrcArm::Jacobian Js = src_.jacobian(qs);
-          const Vector<Scalar, 2> e = Jd * u1_.col(c) * inv_rd - src_.jacobian(qs_map) * a * inv_rs;
-          const Vector<Scalar, 2> e2 = Js * u2_.col(c) * inv_rs - dst_.jacobian(qd_map) * ad * inv_rd;
-          L += wk * (e.squaredNorm() + e2.squaredNorm()) / double(B);
-          g_a_.col(c) += Scalar(wk) * sc * inv_rd * (Jd.transpose() * e);
-          g_ai_.col(c) += Scalar(wk) * sc * inv_rs * (Js.transpose() * e2);
-          g_s_.col(c) -= Scalar(wk) * sc * (pi * inv_rs) * (detail::jacobian_action_derivative(src_, qs_map, a).transpose() * e);
-          g_si_.col(c) -= Scalar(wk) * sc * (pi * inv_rd) * (detail::jacobian_action_derivative(dst_, qd_map, ad).transpose() * e2);
-        }
-      }
-    }
-    if (grad) {  // joints (after the action terms, which add to the T_s and T_s^-1 output gradients)
-      // T_s^-1 on its cycle half first: its input gradient there flows into T_s's first half.
-      tmp_si_.setZero(M, 2 * B);
-      tmp_si_.rightCols(B) = g_si_.rightCols(B);
-      const auto& dsi = tsi_.backward(tmp_si_);
-      g_s_.leftCols(B) += dsi.rightCols(B);
-      const auto& ds = ts_.backward(g_s_);
-      tmp_si_.leftCols(B) = g_si_.leftCols(B) + ds.rightCols(B);
-      tmp_si_.rightCols(B).setZero();
-      tsi_.backward(tmp_si_);
-    }
-    if (grad) {
-      tmp_ai_.setZero(N, 2 * B);
-      tmp_ai_.rightCols(B) = g_ai_.rightCols(B);
-      const auto& dai = tai_.backward(tmp_ai_);
-      g_a_.leftCols(B) += dai.topRightCorner(M, B);
-      const auto& da = ta_.backward(g_a_);
-      tmp_ai_.leftCols(B) = g_ai_.leftCols(B) + da.topRightCorner(N, B);
-      tmp_ai_.rightCols(B).setZero();
-      tai_.backward(tmp_ai_);
-    }
-    return L;
-  }
+  double evaluate_loss(const Batch& b, bool grad);
 
   SrcArm src_;
   DstArm dst_;
@@ -1152,6 +848,331 @@ class Mapping {
   Eigen::Matrix<Scalar, src_dof + dst_dof, Eigen::Dynamic> in_a_, in_ai_, input_a_;
   Eigen::Matrix<Scalar, src_dof, Eigen::Dynamic> joints_out_;
 };
+
+// The heavy members, defined outside the class: an inline (in-class) member is instantiated even
+// under an `extern template` declaration, and these ones <armxfer/instances.txx> keeps out.
+
+template <class SrcArm, class DstArm, int Hidden>
+void Mapping<SrcArm, DstArm, Hidden>::initialize(std::uint64_t seed) {
+  Rng r0(derive_seed(seed, 10)), r1(derive_seed(seed, 11)), r2(derive_seed(seed, 12)), r3(derive_seed(seed, 13));
+  ts_.init_orthogonal(r0);
+  tsi_.init_orthogonal(r1);
+  ta_.init_orthogonal(r2);
+  tai_.init_orthogonal(r3);
+}
+
+template <class SrcArm, class DstArm, int Hidden>
+MappingReport Mapping<SrcArm, DstArm, Hidden>::fit(const Dataset& d, const IndexPairs& pairs, const Config& config) {
+  config.validate();
+  require(!pairs.empty(), "Mapping::fit: pairs.size()", pairs.size(), "must be > 0");
+  check_links(d);
+  for (const IndexPair& p : pairs)
+    require(p.src >= 0 && p.src < d.size() && p.dst >= 0 && p.dst < d.size(), "Mapping::fit: pair",
+            concat(p.src, ",", p.dst), concat("indices must be in [0, ", d.size(), ")"));
+  config_ = config;
+  const auto t0 = std::chrono::steady_clock::now();
+  MappingReport rep;
+  IndexPairs train, valid;
+  ParamVector best;
+  for (int r = 0; r < config_.restarts; ++r) {
+    // Restart 0 draws from `seed` itself, so that one restart is the fit as it was before.
+    const std::uint64_t seed = r == 0 ? config_.seed : derive_seed(config_.seed, 100 + std::uint64_t(r));
+    IndexPairs tr, va;
+    split_train_validation(d, pairs, config_.validation_fraction, seed, tr, va);
+    Batch all;
+    gather(d, tr, all);
+    Index steps = 0;
+    std::vector<double> history = train_from(seed, all, steps);
+    const MappingErrors held = measure_mapping(*this, d, va.empty() ? tr : va, src_, dst_);
+    const double error = held.joint_pair_error;
+    if (!std::isfinite(error))
+      throw NumericalError(concat("Mapping::fit: non-finite held-out joint pair error ", error, " after restart ", r));
+    rep.restart_errors.push_back(error);
+    if (r == 0 || error < rep.restart_errors[std::size_t(rep.restart)]) {
+      rep.restart = r;
+      rep.loss_history = std::move(history);
+      rep.steps = steps;
+      // Without held-out pairs the criterion was measured on the training pairs; the report's
+      // validation errors stay NaN then.
+      rep.validation = va.empty() ? MappingErrors{} : held;
+      train = std::move(tr);
+      valid = std::move(va);
+      best = parameters();
+    }
+  }
+  set_parameters(best);
+  rep.epochs = config_.epochs;
+  rep.train_pairs = static_cast<Index>(train.size());
+  rep.validation_pairs = static_cast<Index>(valid.size());
+  rep.train_loss = rep.loss_history.back();
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Training errors on at most `max_measured_train_pairs` pairs (every k-th), to bound the cost.
+  const std::size_t stride = (train.size() + max_measured_train_pairs - 1) / max_measured_train_pairs;
+  IndexPairs sub;
+  for (std::size_t k = 0; k < train.size(); k += std::max<std::size_t>(1, stride)) sub.push_back(train[k]);
+  rep.train = measure_mapping(*this, d, sub, src_, dst_);
+  return rep;
+}
+
+template <class SrcArm, class DstArm, int Hidden>
+void Mapping<SrcArm, DstArm, Hidden>::save(const std::filesystem::path& path) const {
+  ByteWriter w;
+  const KeyValues kv = to_key_values(config_);
+  w.write(static_cast<std::uint64_t>(kv.size()));
+  for (const auto& [k, v] : kv) w.write_string(k).write_string(v);
+  Vector<Scalar, src_dof> ls;
+  Vector<Scalar, dst_dof> ld;
+  for (int i = 0; i < src_dof; ++i) ls[i] = src_.length(i);
+  for (int i = 0; i < dst_dof; ++i) ld[i] = dst_.length(i);
+  w.write_matrix(ls).write_matrix(ld);
+  w.write_matrix(ts_.params()).write_matrix(tsi_.params()).write_matrix(ta_.params()).write_matrix(tai_.params());
+  save_container(path, file_kind, shape_tag(), w.bytes());
+}
+
+template <class SrcArm, class DstArm, int Hidden>
+Mapping<SrcArm, DstArm, Hidden> Mapping<SrcArm, DstArm, Hidden>::load(const std::filesystem::path& path) {
+  const Bytes payload = detail::load_checked_container(path, file_kind, shape_tag(), "mapping written");
+  try {
+    ByteReader r(payload);
+    const auto count = r.read<std::uint64_t>("config entry count");
+    if (count > 1024) throw FormatError(concat("corrupt data: ", count, " config entries"));
+    KeyValues kv;
+    for (std::uint64_t i = 0; i < count; ++i) {
+      std::string k = r.read_string("config key");
+      std::string v = r.read_string("config value");
+      kv.emplace_back(std::move(k), std::move(v));
+    }
+    Config cfg;
+    try {
+      from_key_values(cfg, kv);
+      cfg.validate();
+    } catch (const std::invalid_argument& e) {
+      throw FormatError(concat("corrupt data: config: ", e.what()));
+    }
+    const auto ls = r.read_matrix<Vector<Scalar, src_dof>>("source link lengths");
+    const auto ld = r.read_matrix<Vector<Scalar, dst_dof>>("target link lengths");
+    if (!ls.allFinite() || !ld.allFinite() || (ls.array() <= Scalar(0)).any() || (ld.array() <= Scalar(0)).any())
+      throw FormatError("corrupt data: link lengths must be finite and > 0");
+    std::array<Scalar, src_dof> as;
+    std::array<Scalar, dst_dof> ad;
+    for (int i = 0; i < src_dof; ++i) as[std::size_t(i)] = ls[i];
+    for (int i = 0; i < dst_dof; ++i) ad[std::size_t(i)] = ld[i];
+    Mapping m(SrcArm(as), DstArm(ad), cfg);
+    read_params(r, m.ts_, "T_s parameters");
+    read_params(r, m.tsi_, "T_s^-1 parameters");
+    read_params(r, m.ta_, "T_a parameters");
+    read_params(r, m.tai_, "T_a^-1 parameters");
+    r.expect_end("the mapping");
+    return m;
+  } catch (const FormatError& e) {
+    throw FormatError(concat(path.string(), ": ", e.what()));
+  }
+}
+
+template <class SrcArm, class DstArm, int Hidden>
+std::vector<double> Mapping<SrcArm, DstArm, Hidden>::train_from(std::uint64_t seed, const Batch& all, Index& steps) {
+  initialize(seed);
+  const Index n = all.size();
+  const Index bs = std::min<Index>(config_.batch_size, n);
+  const Index per_epoch = std::max<Index>(1, n / bs);
+  const Index total = per_epoch * config_.epochs;
+  typename Adam<Scalar>::Config ac;
+  ac.lr = Scalar(config_.learning_rate);
+  Adam<Scalar> o0(JointNet::num_params, ac), o1(JointInverseNet::num_params, ac), o2(ActionNet::num_params, ac),
+      o3(ActionInverseNet::num_params, ac);
+  std::vector<Index> order(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) order[std::size_t(i)] = i;
+  Rng shuffle_rng(derive_seed(seed, 2)), sample_rng(derive_seed(seed, 3));
+  const Index ks = config_.kinematic_samples;
+  Batch batch;
+  batch.resize(bs + ks);
+  batch.pair_mask.tail(ks).setZero();
+  batch.action_mask.tail(ks).setOnes();
+  std::vector<double> history;
+  Index step = 0;
+  for (int epoch = 0; epoch < config_.epochs; ++epoch) {
+    for (Index i = n - 1; i > 0; --i) std::swap(order[std::size_t(i)], order[shuffle_rng.below(std::uint64_t(i + 1))]);
+    double sum = 0;
+    for (Index k = 0; k < per_epoch; ++k, ++step) {
+      for (Index c = 0; c < bs; ++c) {
+        const Index j = order[std::size_t(k * bs + c)];
+        batch.src_joints.col(c) = all.src_joints.col(j);
+        batch.dst_joints.col(c) = all.dst_joints.col(j);
+        batch.src_actions.col(c) = all.src_actions.col(j);
+        batch.dst_actions.col(c) = all.dst_actions.col(j);
+        batch.action_mask[c] = all.action_mask[j];
+      }
+      for (Index c = bs; c < bs + ks; ++c) {
+        for (int i = 0; i < src_dof; ++i) batch.src_joints(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
+        for (int i = 0; i < dst_dof; ++i) batch.dst_joints(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
+        for (int i = 0; i < src_dof; ++i) batch.src_actions(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
+        for (int i = 0; i < dst_dof; ++i) batch.dst_actions(i, c) = sample_rng.uniform(Scalar(-1), Scalar(1));
+      }
+      const double loss = loss_and_gradient(batch);
+      if (!std::isfinite(loss))
+        throw NumericalError(concat("Mapping::fit: non-finite loss ", loss, " at epoch ", epoch, ", step ", step));
+      sum += loss;
+      const double frac = total > 1 ? double(step) / double(total - 1) : 0.0;
+      const Scalar lr = Scalar(config_.learning_rate * (1.0 - (1.0 - config_.final_lr_fraction) * frac));
+      apply(o0, ts_, lr);
+      apply(o1, tsi_, lr);
+      apply(o2, ta_, lr);
+      apply(o3, tai_, lr);
+    }
+    history.push_back(sum / double(per_epoch));
+  }
+  steps = step;
+  return history;
+}
+
+template <class SrcArm, class DstArm, int Hidden>
+double Mapping<SrcArm, DstArm, Hidden>::evaluate_loss(const Batch& b, bool grad) {
+  constexpr int N = src_dof, M = dst_dof;
+  const Index B = b.size();
+  require(B > 0, "Mapping::loss: batch size", B, "must be > 0");
+  require(b.action_mask.size() == B && b.pair_mask.size() == B, "Mapping::loss: mask sizes",
+          concat(b.action_mask.size(), ",", b.pair_mask.size()), concat("must equal the batch size ", B));
+  const Scalar pi = pi_v<Scalar>, inv_rs = Scalar(1) / src_.reach(), inv_rd = Scalar(1) / dst_.reach();
+  const double wp = config_.w_pair, wc = config_.w_cycle, wk = config_.w_kinematic;
+  // Pair and cycle terms: means over the P aligned pairs; kinematic terms: over all B columns.
+  const Scalar P = std::max(Scalar(1), b.pair_mask.sum());
+  const Scalar sp = Scalar(2) / P;          // d/dr of (1/P) |r|^2 is (2/P) r
+  const Scalar sc = Scalar(2) / Scalar(B);
+  if (grad) {
+    ts_.zero_grad();
+    tsi_.zero_grad();
+    ta_.zero_grad();
+    tai_.zero_grad();
+  }
+  double L = 0;
+
+  // ---- joints: [T_s(s') | T_s(T_s^-1(s))] and [T_s^-1(s) | T_s^-1(T_s(s'))] -------------------
+  // The first outputs come from copies of the networks, so that each network's own batched
+  // pass always has 2B columns (its workspace is then never resized).
+  pre_ts_.params() = ts_.params();
+  pre_tsi_.params() = tsi_.params();
+  pre_ta_.params() = ta_.params();
+  pre_tai_.params() = tai_.params();
+  y1_ = wrapped(pre_ts_.forward(b.dst_joints));   // T_s(s'), wrapped as map_joints does
+  y2_ = wrapped(pre_tsi_.forward(b.src_joints));  // T_s^-1(s)
+  in_s_.resize(M, 2 * B);
+  in_s_ << b.dst_joints, y2_;
+  in_si_.resize(N, 2 * B);
+  in_si_ << b.src_joints, y1_;
+  const auto& out_s = ts_.forward(in_s_);     // [y1 | z2]
+  const auto& out_si = tsi_.forward(in_si_);  // [y2 | z1]
+  g_s_.setZero(N, 2 * B);
+  g_si_.setZero(M, 2 * B);
+  {
+    // Joint residuals are angle differences: wrapped to [-1, 1) (normalised units).
+    // Masked by pair_mask (0 or 1, so r * p * p = r * p in the gradients).
+    const auto& pm = b.pair_mask;
+    const auto r1 = (wrapped(out_s.leftCols(B) - b.src_joints).array().rowwise() * pm).matrix().eval();
+    const auto r2 = (wrapped(out_si.leftCols(B) - b.dst_joints).array().rowwise() * pm).matrix().eval();
+    const auto c2 = (wrapped(out_s.rightCols(B) - b.src_joints).array().rowwise() * pm).matrix().eval();
+    const auto c1 = (wrapped(out_si.rightCols(B) - b.dst_joints).array().rowwise() * pm).matrix().eval();
+    L += wp * double(r1.squaredNorm() + r2.squaredNorm()) / double(P) +
+         wc * double(c1.squaredNorm() + c2.squaredNorm()) / double(P);
+    g_s_.leftCols(B) = Scalar(wp) * sp * r1;
+    g_si_.leftCols(B) = Scalar(wp) * sp * r2;
+    g_s_.rightCols(B) = Scalar(wc) * sp * c2;
+    g_si_.rightCols(B) = Scalar(wc) * sp * c1;
+    if (wk > 0) {
+      for (Index c = 0; c < B; ++c) {
+        const typename SrcArm::Configuration qs = y1_.col(c) * pi;
+        const typename DstArm::Configuration qd = b.dst_joints.col(c) * pi;
+        const Vector<Scalar, 2> e = src_.end_effector(qs) * inv_rs - dst_.end_effector(qd) * inv_rd;
+        L += wk * e.squaredNorm() / double(B);
+        g_s_.col(c) += Scalar(wk) * sc * (pi * inv_rs) * (src_.jacobian(qs).transpose() * e);
+        const typename DstArm::Configuration qd2 = y2_.col(c) * pi;
+        const typename SrcArm::Configuration qs2 = b.src_joints.col(c) * pi;
+        const Vector<Scalar, 2> e2 = dst_.end_effector(qd2) * inv_rd - src_.end_effector(qs2) * inv_rs;
+        L += wk * e2.squaredNorm() / double(B);
+        g_si_.col(c) += Scalar(wk) * sc * (pi * inv_rd) * (dst_.jacobian(qd2).transpose() * e2);
+      }
+    }
+  }
+
+  // ---- actions --------------------------------------------------------------------------------
+  const bool cond = config_.conditioned_action;
+  in_a_.resize(N + M, 2 * B);
+  in_ai_.resize(M + N, 2 * B);
+  in_a_.topLeftCorner(N, B) = b.src_actions;
+  in_ai_.topLeftCorner(M, B) = b.dst_actions;
+  if (cond) {
+    in_a_.bottomLeftCorner(M, B) = b.dst_joints;
+    in_a_.bottomRightCorner(M, B) = b.dst_joints;
+    in_ai_.bottomLeftCorner(N, B) = b.src_joints;
+    in_ai_.bottomRightCorner(N, B) = b.src_joints;
+  } else {
+    in_a_.bottomRows(M).setZero();
+    in_ai_.bottomRows(N).setZero();
+  }
+  u1_ = pre_ta_.forward(in_a_.leftCols(B));    // T_a(a, s')
+  u2_ = pre_tai_.forward(in_ai_.leftCols(B));  // T_a^-1(a', s)
+  in_a_.topRightCorner(N, B) = u2_;
+  in_ai_.topRightCorner(M, B) = u1_;
+  const auto& out_a = ta_.forward(in_a_);    // [u1 | v2]
+  const auto& out_ai = tai_.forward(in_ai_); // [u2 | v1]
+  g_a_.setZero(M, 2 * B);
+  g_ai_.setZero(N, 2 * B);
+  {
+    const auto pam = (b.action_mask * b.pair_mask).eval();
+    const auto r1 = ((out_a.leftCols(B) - b.dst_actions).array().rowwise() * pam).matrix().eval();
+    const auto r2 = ((out_ai.leftCols(B) - b.src_actions).array().rowwise() * pam).matrix().eval();
+    const auto c1 = ((out_ai.rightCols(B) - b.src_actions).array().rowwise() * b.pair_mask).matrix().eval();
+    const auto c2 = ((out_a.rightCols(B) - b.dst_actions).array().rowwise() * b.pair_mask).matrix().eval();
+    L += wp * double(r1.squaredNorm() + r2.squaredNorm()) / double(P) +
+         wc * double(c1.squaredNorm() + c2.squaredNorm()) / double(P);
+    g_a_.leftCols(B) = Scalar(wp) * sp * r1;  // the masks are 0 or 1: r * m * m = r * m
+    g_ai_.leftCols(B) = Scalar(wp) * sp * r2;
+    g_a_.rightCols(B) = Scalar(wc) * sp * c2;
+    g_ai_.rightCols(B) = Scalar(wc) * sp * c1;
+    if (wk > 0) {
+      // T_a at target joints s' meets the source arm at T_s(s') (as in a Transferred policy),
+      // T_a^-1 at source joints s meets the target arm at T_s^-1(s); the gradient also flows
+      // through those Jacobians' arguments into T_s and T_s^-1.
+      for (Index c = 0; c < B; ++c) {
+        if (b.action_mask[c] == Scalar(0)) continue;
+        const typename SrcArm::Configuration qs = b.src_joints.col(c) * pi, qs_map = y1_.col(c) * pi;
+        const typename DstArm::Configuration qd = b.dst_joints.col(c) * pi, qd_map = y2_.col(c) * pi;
+        const Vector<Scalar, src_dof> a = b.src_actions.col(c);
+        const Vector<Scalar, dst_dof> ad = b.dst_actions.col(c);
+        const typename DstArm::Jacobian Jd = dst_.jacobian(qd);
+        const typename SrcArm::Jacobian Js = src_.jacobian(qs);
+        const Vector<Scalar, 2> e = Jd * u1_.col(c) * inv_rd - src_.jacobian(qs_map) * a * inv_rs;
+        const Vector<Scalar, 2> e2 = Js * u2_.col(c) * inv_rs - dst_.jacobian(qd_map) * ad * inv_rd;
+        L += wk * (e.squaredNorm() + e2.squaredNorm()) / double(B);
+        g_a_.col(c) += Scalar(wk) * sc * inv_rd * (Jd.transpose() * e);
+        g_ai_.col(c) += Scalar(wk) * sc * inv_rs * (Js.transpose() * e2);
+        g_s_.col(c) -= Scalar(wk) * sc * (pi * inv_rs) * (detail::jacobian_action_derivative(src_, qs_map, a).transpose() * e);
+        g_si_.col(c) -= Scalar(wk) * sc * (pi * inv_rd) * (detail::jacobian_action_derivative(dst_, qd_map, ad).transpose() * e2);
+      }
+    }
+  }
+  if (grad) {  // joints (after the action terms, which add to the T_s and T_s^-1 output gradients)
+    // T_s^-1 on its cycle half first: its input gradient there flows into T_s's first half.
+    tmp_si_.setZero(M, 2 * B);
+    tmp_si_.rightCols(B) = g_si_.rightCols(B);
+    const auto& dsi = tsi_.backward(tmp_si_);
+    g_s_.leftCols(B) += dsi.rightCols(B);
+    const auto& ds = ts_.backward(g_s_);
+    tmp_si_.leftCols(B) = g_si_.leftCols(B) + ds.rightCols(B);
+    tmp_si_.rightCols(B).setZero();
+    tsi_.backward(tmp_si_);
+  }
+  if (grad) {
+    tmp_ai_.setZero(N, 2 * B);
+    tmp_ai_.rightCols(B) = g_ai_.rightCols(B);
+    const auto& dai = tai_.backward(tmp_ai_);
+    g_a_.leftCols(B) += dai.topRightCorner(M, B);
+    const auto& da = ta_.backward(g_a_);
+    tmp_ai_.leftCols(B) = g_ai_.leftCols(B) + da.topRightCorner(N, B);
+    tmp_ai_.rightCols(B).setZero();
+    tai_.backward(tmp_ai_);
+  }
+  return L;
+}
 
 static_assert(InvertibleArmMapping<Mapping<PlanarArm<2>, PlanarArm<3>>>);
 
