@@ -15,16 +15,7 @@ target_link_libraries(armxfer INTERFACE Eigen3::Eigen Boost::headers)
 
 include(cmake/install.cmake)
 
-if(NOT PROJECT_IS_TOP_LEVEL)
-  return()
-endif()
-
-# ---- Everything below is this project's own programs ----------------------------------------------
-option(ARMXFER_BUILD_TESTS "Build the Catch2 tests" ON)
-option(ARMXFER_BUILD_APPS "Build the armxfer command-line program" ON)
-option(ARMXFER_BUILD_EXAMPLES "Build the examples" ON)
-option(ARMXFER_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
-
+# ---- The flags of armxfer's own compiled code: its programs and the instances library ------------
 # Our own targets use strict IEEE arithmetic (no FMA contraction), so a single Env and a lane of a
 # VecEnv give bit-identical numbers whichever code path (scalar or SIMD) the compiler picks, and
 # -fno-math-errno lets sqrt vectorize (armxfer never reads errno).
@@ -36,6 +27,23 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   target_compile_options(armxfer_project_options INTERFACE -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 target_link_libraries(armxfer_project_options INTERFACE armxfer::armxfer)
+
+# ---- Optional: the compiled instances library (src/instances) ------------------------------------
+option(ARMXFER_BUILD_INSTANCES "Build armxfer::instances: compiled instantiations for ARMXFER_INSTANCE_ARMS and _PAIRS"
+       ${PROJECT_IS_TOP_LEVEL})
+if(ARMXFER_BUILD_INSTANCES)
+  add_subdirectory(src/instances)
+endif()
+
+if(NOT PROJECT_IS_TOP_LEVEL)
+  return()
+endif()
+
+# ---- Everything below is this project's own programs ----------------------------------------------
+option(ARMXFER_BUILD_TESTS "Build the Catch2 tests" ON)
+option(ARMXFER_BUILD_APPS "Build the armxfer command-line program" ON)
+option(ARMXFER_BUILD_EXAMPLES "Build the examples" ON)
+option(ARMXFER_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
 
 find_package(Threads REQUIRED)
 if(ARMXFER_BUILD_APPS OR ARMXFER_BUILD_EXAMPLES)

@@ -6,6 +6,9 @@ add_custom_target(armxfer_tests)
 if(TARGET armxfer_cli)
   add_dependencies(armxfer_tests armxfer_cli)
 endif()
+if(TARGET armxfer_instances)
+  add_dependencies(armxfer_tests armxfer_instances)  # package/install installs it
+endif()
 target_link_libraries(armxfer_catch_main PUBLIC Catch2::Catch2)
 # The tests' standard: Catch2 defines its std::byte printer only in C++17 and later.
 target_compile_features(armxfer_catch_main PRIVATE cxx_std_20)
