@@ -3,6 +3,8 @@
 #   installed package:  cmake -S . -B build -DARMXFER_CONSUME_MODE=package -DCMAKE_PREFIX_PATH=<prefix>
 #   source subdirectory: cmake -S . -B build -DARMXFER_CONSUME_MODE=subdirectory -DARMXFER_SOURCE_DIR=<armxfer source>
 #
+# With -DARMXFER_CONSUME_INSTANCES=ON it also builds consumer_instances, which links the compiled
+# armxfer::instances (armxfer built with ARMXFER_BUILD_INSTANCES and arm 5, pair 5:3).
 # tests/package/tests.cmake configures, builds and runs it both ways.
 cmake_minimum_required(VERSION 3.25)
 project(consumer CXX)
@@ -29,3 +31,9 @@ endif()
 
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE armxfer::armxfer)
+
+option(ARMXFER_CONSUME_INSTANCES "Also build consumer_instances, linking armxfer::instances" OFF)
+if(ARMXFER_CONSUME_INSTANCES)
+  add_executable(consumer_instances instances.cpp)
+  target_link_libraries(consumer_instances PRIVATE armxfer::instances)
+endif()

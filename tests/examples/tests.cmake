@@ -13,3 +13,10 @@ if(TARGET example_box_limit)
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/box_limit.sh $<TARGET_FILE:example_box_limit>)
   set_tests_properties(examples/box_limit_null_step_fits_some PROPERTIES LABELS examples TIMEOUT 60)
 endif()
+if(TARGET example_downstream_5_3 AND TARGET armxfer::instances)
+  add_dependencies(armxfer_tests example_downstream_5_3)
+  add_test(NAME examples/downstream_compiles_on_instances
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/instances.sh $<TARGET_FILE:example_downstream_5_3>
+                   $<TARGET_OBJECTS:example_downstream_5_3>)
+  set_tests_properties(examples/downstream_compiles_on_instances PROPERTIES LABELS examples TIMEOUT 120)
+endif()

@@ -33,10 +33,15 @@ add_test(NAME package/install
 set_tests_properties(package/install PROPERTIES
   LABELS package FIXTURES_SETUP armxfer_installed TIMEOUT 300)
 
+# The installed armxfer::instances, when it is built with the pair the consumer uses.
+set(_pkg_instances "")
+if(TARGET armxfer::instances AND "5" IN_LIST ARMXFER_INSTANCE_ARMS AND "5:3" IN_LIST ARMXFER_INSTANCE_PAIRS)
+  set(_pkg_instances "|-DARMXFER_CONSUME_INSTANCES=ON")
+endif()
 add_test(NAME package/find_package
   COMMAND "${CMAKE_COMMAND}" -DACTION=consume ${_pkg_common}
           "-DSOURCE_DIR=${_pkg_consumer}" "-DBINARY_DIR=${_pkg_dir}/consumer-package"
-          "-DCONSUMER_ARGS=-DARMXFER_CONSUME_MODE=package|-DCMAKE_PREFIX_PATH=${_pkg_prefix}|${_pkg_deps_arg}"
+          "-DCONSUMER_ARGS=-DARMXFER_CONSUME_MODE=package|-DCMAKE_PREFIX_PATH=${_pkg_prefix}|${_pkg_deps_arg}${_pkg_instances}"
           -P "${_pkg_script}")
 set_tests_properties(package/find_package PROPERTIES
   LABELS package FIXTURES_REQUIRED armxfer_installed TIMEOUT 300)
