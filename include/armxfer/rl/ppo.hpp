@@ -212,31 +212,10 @@ class PPO {
   explicit PPO(const Config& config) : PPO(config, fresh_policy(config)) {}
 
   /// Trains the given initial policy (e.g. a transferred one); a fresh critic.
-  PPO(const Config& config, Policy policy) : cfg_(config), policy_(std::move(policy)) {
-    cfg_.validate();
-    Rng rng(derive_seed(cfg_.seed, 7));
-    if constexpr (requires { critic_.init_orthogonal(rng, Scalar(1), Scalar(1)); })
-      critic_.init_orthogonal(rng, std::numbers::sqrt2_v<Scalar>, Scalar(1));
-    if (!policy_.normalize_input || !cfg_.normalize_obs) policy_.normalize_input = cfg_.normalize_obs && policy_.normalize_input;
-    actor_opt_ = std::make_unique<Adam<Scalar>>(policy_.net.params().size(), adam_config());
-    log_std_opt_ = std::make_unique<Adam<Scalar>>(act_dim, adam_config());
-    critic_opt_ = std::make_unique<Adam<Scalar>>(critic_.params().size(), adam_config());
-    lane_rng_.resize(cfg_.num_envs);
-    for (int b = 0; b < cfg_.num_envs; ++b) lane_rng_[b].reseed(derive_seed(cfg_.seed, 1000 + std::uint64_t(b)));
-    shuffle_rng_.reseed(derive_seed(cfg_.seed, 3));
-    allocate();
-  }
+  PPO(const Config& config, Policy policy);
 
   /// A policy with orthogonal initialisation from `config.seed` and `config.init_log_std`.
-  static Policy fresh_policy(const Config& config) {
-    Policy p;
-    Rng rng(derive_seed(config.seed, 5));
-    if constexpr (requires { p.net.init_orthogonal(rng, Scalar(1), Scalar(1)); })
-      p.net.init_orthogonal(rng, std::numbers::sqrt2_v<Scalar>, Scalar(0.01));
-    p.log_std.setConstant(Scalar(config.init_log_std));
-    p.normalize_input = config.normalize_obs;
-    return p;
-  }
+  static Policy fresh_policy(const Config& config);
 
   /// Runs iterations on `env` (a `VecEnv`) until `config.total_timesteps` (or the callback says stop).
   /// `env` must have `num_envs` environments; it is reset with a seed derived from `config.seed`
@@ -393,6 +372,33 @@ class PPO {
 
 // The heavy members, defined outside the class: an inline (in-class) member is instantiated even
 // under an `extern template` declaration, and these ones <armxfer/instances.txx> keeps out.
+
+template <class Policy, class Critic>
+PPO<Policy, Critic>::PPO(const Config& config, Policy policy) : cfg_(config), policy_(std::move(policy)) {
+  cfg_.validate();
+  Rng rng(derive_seed(cfg_.seed, 7));
+  if constexpr (requires { critic_.init_orthogonal(rng, Scalar(1), Scalar(1)); })
+    critic_.init_orthogonal(rng, std::numbers::sqrt2_v<Scalar>, Scalar(1));
+  if (!policy_.normalize_input || !cfg_.normalize_obs) policy_.normalize_input = cfg_.normalize_obs && policy_.normalize_input;
+  actor_opt_ = std::make_unique<Adam<Scalar>>(policy_.net.params().size(), adam_config());
+  log_std_opt_ = std::make_unique<Adam<Scalar>>(act_dim, adam_config());
+  critic_opt_ = std::make_unique<Adam<Scalar>>(critic_.params().size(), adam_config());
+  lane_rng_.resize(cfg_.num_envs);
+  for (int b = 0; b < cfg_.num_envs; ++b) lane_rng_[b].reseed(derive_seed(cfg_.seed, 1000 + std::uint64_t(b)));
+  shuffle_rng_.reseed(derive_seed(cfg_.seed, 3));
+  allocate();
+}
+
+template <class Policy, class Critic>
+Policy PPO<Policy, Critic>::fresh_policy(const Config& config) {
+  Policy p;
+  Rng rng(derive_seed(config.seed, 5));
+  if constexpr (requires { p.net.init_orthogonal(rng, Scalar(1), Scalar(1)); })
+    p.net.init_orthogonal(rng, std::numbers::sqrt2_v<Scalar>, Scalar(0.01));
+  p.log_std.setConstant(Scalar(config.init_log_std));
+  p.normalize_input = config.normalize_obs;
+  return p;
+}
 
 template <class Policy, class Critic>
 template <class V>
