@@ -16,6 +16,7 @@
 /// policies on both arms, and `evaluate` of the default Push policy transferred through the
 /// mapping. Only the members defined outside their class are kept out of the user's translation
 /// unit; the small inline ones are compiled as usual.
+#include <armxfer/instances_abi.hpp>
 #include <armxfer/env/env.hpp>
 #include <armxfer/env/scripted.hpp>
 #include <armxfer/env/vec_env.hpp>
@@ -48,21 +49,6 @@ using PPOOf = PPO<PolicyOf<N, T>>;
 template <int N, int M>
 using MappingOf = Mapping<PlanarArm<N>, PlanarArm<M>>;
 
-}  // namespace armxfer::instances
-
-/// Pastes `a`, `b`, `_` and `c` into one token.
-#define ARMXFER_INSTANCES_CAT3_(a, b, c) a##b##_##c
-/// `ARMXFER_INSTANCES_CAT3_` after the expansion of its arguments.
-#define ARMXFER_INSTANCES_CAT3(a, b, c) ARMXFER_INSTANCES_CAT3_(a, b, c)
-/// The name of the function that `armxfer::instances` defines for its Eigen alignment (static and
-/// dynamic, in bytes): a program compiled for another instruction set lays Eigen's types out
-/// differently, and fails to link on `built_with_eigen_align_16_16` (say) instead of crashing.
-#define ARMXFER_INSTANCES_ABI                                                                        \
-  ARMXFER_INSTANCES_CAT3(built_with_eigen_align_, EIGEN_MAX_STATIC_ALIGN_BYTES, EIGEN_MAX_ALIGN_BYTES)
-
-namespace armxfer::instances {
-/// Defined by the library for the alignment it was compiled with; returns that static alignment.
-int ARMXFER_INSTANCES_ABI();
 }  // namespace armxfer::instances
 
 /// The instantiations of one arm size `N` on task tag `T`; `EXTERN` is `extern` or empty.
