@@ -143,9 +143,11 @@ namespace armxfer::study {
 inline constexpr std::string_view library_version = "0.1.0";
 /// The revision of `MappingConfig::refine_action`'s algorithm, in the key of a map stage that
 /// refines (and so of its transfer stages), so stages of an earlier revision are not reused:
-/// 1 = the damped pseudo-inverse correction (session 14), 2 = with the null-space step that fits
-/// the box (`detail::null_space_box_fit`, session 15). Stages that do not refine keep their keys.
-inline constexpr int action_refinement_revision = 2;
+/// 1 = the damped pseudo-inverse correction, 2 = with the null-space step that fits the box
+/// (`kinematics::null_space_box_fit`), 3 = the damping factor squared in double before the
+/// rounding to the mapping's scalar, as `AnalyticMapping` does (`kinematics::damped_normal`).
+/// Stages that do not refine keep their keys.
+inline constexpr int action_refinement_revision = 3;
 
 /// The methods compared on the target, in report order.
 enum class Method { scratch, random, naive, time, dtw, kinematic, analytic, unn };

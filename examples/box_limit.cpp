@@ -8,7 +8,7 @@
 // positive), and a source action is drawn, uniformly in [-1, 1]^2 for half of the samples and at
 // a corner of the box for the other half (a saturated policy). The target action that moves the
 // end effector the same way (to first order) is the minimum-norm `J_d^+ J_s a` plus any multiple
-// of `J_d`'s null vector; `detail::null_space_box_fit` picks the multiple. The program prints how
+// of `J_d`'s null vector; `kinematics::null_space_box_fit` picks the multiple. The program prints how
 // often the minimum-norm action leaves [-1, 1]^3, how often no action of the line fits, and the
 // mean fraction of the displacement that the box scaling then gives up, for both.
 #include <armxfer/armxfer.hpp>
@@ -42,8 +42,8 @@ int main(int argc, char** argv) try {
     Vector<double, 2> a(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
     if (k % 2 == 1) a = a.array().sign().matrix();
     const Eigen::Matrix<double, 2, 3> J = dst.jacobian(q);
-    const Vector<double, 3> p = detail::damped_pseudo_inverse<double, 3>(J, dst.reach()) * (src.jacobian(qs) * a);
-    const auto step = detail::null_space_box_fit<double, 3>(J, ones, dst.reach(), p, -ones, ones);
+    const Vector<double, 3> p = kinematics::damped_pseudo_inverse<double, 3>(J, dst.reach()) * (src.jacobian(qs) * a);
+    const auto step = kinematics::null_space_box_fit<double, 3>(J, ones, dst.reach(), p, -ones, ones);
     const double m_min = p.cwiseAbs().maxCoeff(), m_best = (step.G * p + step.c).cwiseAbs().maxCoeff();
     if (m_min > 1) ++out_min_norm, lost_min_norm += 1 - 1 / m_min;
     if (m_best > 1) ++out_best, lost_best += 1 - 1 / m_best;

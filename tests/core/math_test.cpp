@@ -37,10 +37,7 @@ TEST_CASE("a vectorized sincos loop equals the scalar call bit for bit", "[core]
   }
 }
 
-TEST_CASE("wrap_angle and clamp", "[core]") {
-  CHECK(wrap_angle(3 * M_PI) == Approx(-M_PI));
-  CHECK(wrap_angle(-0.5) == Approx(-0.5));
-  CHECK(wrap_angle(7.0) == Approx(7.0 - 2 * M_PI));
+TEST_CASE("clamp", "[core]") {
   CHECK(clamp(2.0, -1.0, 1.0) == 1.0);
   CHECK(clamp(-2.0, -1.0, 1.0) == -1.0);
   CHECK(clamp(0.25, -1.0, 1.0) == 0.25);

@@ -77,7 +77,7 @@ for f in fits:
     desc = json.load(open(f.rsplit("/", 1)[0] + "/stage.json"))["description"]
     assert ("mapping.refine_action=true" in desc) == ("/map-kinematic-" in f), (f, desc)
     # ... and its key names the refinement's revision, so stages of an earlier one are not reused.
-    assert ("action_refinement_revision=2\n" in desc) == ("/map-kinematic-" in f), (f, desc)
+    assert ("action_refinement_revision=3\n" in desc) == ("/map-kinematic-" in f), (f, desc)
 assert c["study"]["refine_action"] is True, c["study"]
 html = open(d + "/report.html").read()
 assert html.count("<figure class=\"armxfer-figure\"") >= 10 and "src=\"http" not in html

@@ -330,7 +330,7 @@ TEST_CASE("Mapping refine_action: T_a moves the end effector as the source actio
     // No joint locked: the pseudo-inverse correction p of a0 keeps a0's null-space part, and the
     // refinement then moves along the null vector n only as far as the box needs.
     const Vector<double, 3> n = Vector<double, 3>(J.row(0).transpose()).cross(Vector<double, 3>(J.row(1).transpose())).normalized();
-    const Eigen::Matrix<double, 3, 2> P = detail::damped_pseudo_inverse<double, 3>(J, dst.reach());
+    const Eigen::Matrix<double, 3, 2> P = kinematics::damped_pseudo_inverse<double, 3>(J, dst.reach());
     const Vector<double, 3> p = a0 + P * (v * dst.reach() - J * a0);
     CHECK(std::abs(std::abs(n.dot(pre - p)) - (pre - p).norm()) < 1e-9);  // pre - p is along n
     const auto box = [&](double t) {

@@ -52,13 +52,6 @@ inline void sincos(Scalar x, Scalar& s, Scalar& c) noexcept {
   c = ((q + 1) & 2) ? -c0 : c0;
 }
 
-/// Wraps an angle to [-pi, pi).
-template <class Scalar>
-inline Scalar wrap_angle(Scalar x) noexcept {
-  constexpr Scalar two_pi = Scalar(6.283185307179586476925);
-  return x - two_pi * std::floor((x + Scalar(3.141592653589793238463)) / two_pi);
-}
-
 /// Clamps `x` to [lo, hi] (branch-free form that vectorizes).
 template <class Scalar>
 constexpr Scalar clamp(Scalar x, Scalar lo, Scalar hi) noexcept {

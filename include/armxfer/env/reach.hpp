@@ -75,11 +75,8 @@ template <class S, int N>
       const S qj = clamp(q[j * B + b] + k.dq_max * aj, -pi_v<S>, pi_v<S>);
       q[j * B + b] = qj;
       obs[j * B + b] = qj * inv_pi;
-      theta += qj;
       S sn, cs;
-      sincos(theta, sn, cs);
-      x += k.l[j] * cs;
-      y += k.l[j] * sn;
+      kinematics::fk_link(qj, k.l[j], theta, x, y, sn, cs);
     }
     ee[b] = x;
     ee[B + b] = y;

@@ -4,6 +4,8 @@
 #include <armxfer/core/error.hpp>
 #include <armxfer/core/math.hpp>
 #include <armxfer/core/types.hpp>
+#include <armxfer/kinematics/angles.hpp>
+#include <armxfer/kinematics/forward.hpp>
 
 #include <Eigen/Dense>
 #include <array>
@@ -81,51 +83,23 @@ class PlanarArm {
   /// Total reach: the sum of the link lengths.
   [[nodiscard]] Scalar reach() const noexcept { return reach_; }
 
-  /// End-effector position of configuration `q`.
+  /// End-effector position of configuration `q` (`kinematics::end_effector`).
   [[nodiscard, gnu::always_inline]] Point end_effector(const Configuration& q) const noexcept {
-    Scalar theta = 0, x = 0, y = 0;
-    for (int i = 0; i < N; ++i) {
-      theta += q[i];
-      Scalar s, c;
-      sincos(theta, s, c);
-      x += lengths_[i] * c;
-      y += lengths_[i] * s;
-    }
-    return Point(x, y);
+    return kinematics::end_effector<Scalar, N>(lengths_, q);
   }
 
   /// The N + 1 joint points from the base (column 0, the origin) to the end effector (column N).
   [[nodiscard]] JointPoints joint_positions(const Configuration& q) const noexcept {
-    JointPoints p;
-    p.col(0).setZero();
-    Scalar theta = 0;
-    for (int i = 0; i < N; ++i) {
-      theta += q[i];
-      Scalar s, c;
-      sincos(theta, s, c);
-      p(0, i + 1) = p(0, i) + lengths_[i] * c;
-      p(1, i + 1) = p(1, i) + lengths_[i] * s;
-    }
-    return p;
+    return kinematics::joint_positions<Scalar, N>(lengths_, q);
   }
 
-  /// Analytic Jacobian: column j is d(end effector)/d(q_j) = sum_{i >= j} l_i [-sin, cos](theta_i).
-  [[nodiscard]] Jacobian jacobian(const Configuration& q) const noexcept {
-    Jacobian J;
-    Scalar theta = 0;
-    Vector<Scalar, N> s, c;
-    for (int i = 0; i < N; ++i) {
-      theta += q[i];
-      sincos(theta, s[i], c[i]);
-    }
-    Scalar jx = 0, jy = 0;
-    for (int j = N - 1; j >= 0; --j) {
-      jx -= lengths_[j] * s[j];
-      jy += lengths_[j] * c[j];
-      J(0, j) = jx;
-      J(1, j) = jy;
-    }
-    return J;
+  /// Analytic Jacobian: column j is d(end effector)/d(q_j) = sum_{i >= j} l_i [-sin, cos](theta_i)
+  /// (`kinematics::jacobian`).
+  [[nodiscard]] Jacobian jacobian(const Configuration& q) const noexcept { return kinematics::jacobian<Scalar, N>(lengths_, q); }
+
+  /// `d(J(q) a) / dq` for the joint-space vector `a` (`kinematics::jacobian_action_derivative`).
+  [[nodiscard]] Jacobian jacobian_action_derivative(const Configuration& q, const Configuration& a) const noexcept {
+    return kinematics::jacobian_action_derivative<Scalar, N>(lengths_, q, a);
   }
 
   /// True when `p` lies in the reachable annulus of the arm (inner radius from the longest link).

@@ -42,6 +42,8 @@
 #include <armxfer/core/error.hpp>
 #include <armxfer/core/math.hpp>
 #include <armxfer/core/types.hpp>
+#include <armxfer/kinematics/damped_inverse.hpp>
+#include <armxfer/kinematics/joint_limits.hpp>
 #include <armxfer/kinematics/planar_arm.hpp>
 #include <armxfer/transfer/arm_mapping.hpp>
 
@@ -175,28 +177,11 @@ class AnalyticMapping {
     }
   }
 
-  // The damped pseudo-inverse J^T (J J^T + lambda^2 I)^-1 v of arm `to` at `q` (rad), with the
-  // adaptive damping of this file's description.
+  // The damped pseudo-inverse of arm `to`'s Jacobian `J` applied to `v`, with the adaptive
+  // damping of this file's description (`kinematics::damped_solve`).
   template <class To>
   Vector<Scalar, To::dof> damped_solve(const To& to, const typename To::Jacobian& J, const Vector<Scalar, 2>& v) const {
-    const Eigen::Matrix<Scalar, 2, 2> A = J * J.transpose();
-    // Smallest eigenvalue of the symmetric 2x2 A = J J^T: sigma_min(J)^2.
-    const Scalar half_tr = Scalar(0.5) * (A(0, 0) + A(1, 1));
-    const Scalar h = Scalar(0.5) * (A(0, 0) - A(1, 1));
-    const Scalar lmin = std::max(Scalar(0), half_tr - std::sqrt(h * h + A(0, 1) * A(0, 1)));
-    const Scalar R = to.reach();
-    const Scalar w = std::sqrt(lmin) / R, thr = Scalar(opt_.singular_threshold);
-    Scalar lambda2 = 0;
-    if (w < thr) {
-      const Scalar f = thr > Scalar(0) ? w / thr : Scalar(1);
-      lambda2 = (Scalar(1) - f * f) * Scalar(opt_.damping * opt_.damping) * R * R;
-    }
-    const Scalar a00 = A(0, 0) + lambda2, a11 = A(1, 1) + lambda2, a01 = A(0, 1);
-    const Scalar det = a00 * a11 - a01 * a01;
-    Vector<Scalar, 2> x = Vector<Scalar, 2>::Zero();
-    // An exactly singular pose with zero damping: no motion rather than a division by zero.
-    if (det > std::numeric_limits<Scalar>::min() * Scalar(1e6)) x << (a11 * v[0] - a01 * v[1]) / det, (-a01 * v[0] + a00 * v[1]) / det;
-    return J.transpose() * x;
+    return kinematics::damped_solve<Scalar, To::dof>(J, v, to.reach(), {opt_.singular_threshold, opt_.damping});
   }
 
   // Action of arm `to` at joints `q_to_n` reproducing the end-effector displacement (in reaches)
@@ -212,21 +197,9 @@ class AnalyticMapping {
     // Joints at a limit that the solution would push further out are locked (their Jacobian
     // column removed) and the rest re-solved: the environment would clamp them anyway.
     typename To::Jacobian J = to.jacobian(q_to);
-    Vector<Scalar, K> primary = damped_solve(to, J, v);
-    for (int pass = 0; pass < K; ++pass) {
-      bool locked = false;
-      for (int i = 0; i < K; ++i) {
-        if (J.col(i).isZero(0)) continue;
-        const bool at_max = q_to[i] >= To::q_max - limit_margin && primary[i] > Scalar(0);
-        const bool at_min = q_to[i] <= To::q_min + limit_margin && primary[i] < Scalar(0);
-        if (at_max || at_min) {
-          J.col(i).setZero();
-          locked = true;
-        }
-      }
-      if (!locked) break;
-      primary = damped_solve(to, J, v);
-    }
+    Vector<Scalar, K> keep = Vector<Scalar, K>::Ones();
+    const Vector<Scalar, K> primary = kinematics::solve_with_joint_locking<Scalar, K>(
+        J, keep, q_to, [&](const typename To::Jacobian& Jl) { return damped_solve(to, Jl, v); });
     const Scalar m1 = primary.cwiseAbs().maxCoeff();
     if (opt_.nullspace_gain <= 0 || !(m1 < Scalar(1))) return clip_to_unit_box<Scalar, K>(primary);
     // Secondary objective, in the null space of J: move towards the pose of arm `to` that
@@ -250,9 +223,6 @@ class AnalyticMapping {
     }
     return primary + std::max(Scalar(0), s) * null;
   }
-
-  // Distance (rad) from a joint limit within which a joint counts as at the limit.
-  static constexpr Scalar limit_margin = Scalar(1e-4);
 
   SrcArm src_;
   DstArm dst_;

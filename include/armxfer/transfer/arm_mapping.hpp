@@ -10,6 +10,7 @@
 /// distances, in units of the reach) is the same physical quantity for every arm and passes
 /// through unchanged, so a mapping fitted on Reach applies to Push as well.
 #include <armxfer/core/types.hpp>
+#include <armxfer/kinematics/angles.hpp>
 
 #include <Eigen/Core>
 #include <cmath>
@@ -44,13 +45,6 @@ template <class Scalar, int K>
 [[nodiscard]] Vector<Scalar, K> clip_to_unit_box(const Vector<Scalar, K>& v) noexcept {
   const Scalar m = v.cwiseAbs().maxCoeff();
   return m > Scalar(1) ? Vector<Scalar, K>(v / m) : v;
-}
-
-/// `q` (normalised joints, `q / pi`) with every entry wrapped to [-1, 1): the same angles modulo
-/// 2 pi.
-template <class Scalar, int K>
-[[nodiscard]] Vector<Scalar, K> wrap_joints(const Vector<Scalar, K>& q) noexcept {
-  return q.unaryExpr([](Scalar v) { return v - Scalar(2) * std::floor((v + Scalar(1)) / Scalar(2)); });
 }
 
 /// The source-arm observation for target-arm observation `obs_dst` of task `TaskT`: the joint

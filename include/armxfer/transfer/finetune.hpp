@@ -1,8 +1,7 @@
 #pragma once
 /// @file
-/// @brief Fine-tuning a transferred policy with PPO: `NaiveMapping` (the copy-the-joints
-/// baseline), `TransferChainNet` (the differentiable chain `T_a(mu(T_s(s)))` as one network) and
-/// `make_finetune_policy`.
+/// @brief Fine-tuning a transferred policy with PPO: `TransferChainNet` (the differentiable chain
+/// `T_a(mu(T_s(s)))` as one network) and `make_finetune_policy`.
 ///
 /// A transferred policy is fine-tuned on the target arm as a `GaussianPolicy<TransferChainNet>`:
 /// the Gaussian head sits in the target action space and its mean is the transferred action
@@ -17,6 +16,7 @@
 #include <armxfer/rl/gaussian_policy.hpp>
 #include <armxfer/transfer/arm_mapping.hpp>
 #include <armxfer/transfer/mapping.hpp>
+#include <armxfer/transfer/naive_mapping.hpp>
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -24,36 +24,6 @@
 #include <type_traits>
 
 namespace armxfer {
-
-/// The naive transfer baseline: the source joints are the first target joints (extra source
-/// joints at zero when the source has more), and the source action drives the first target joints
-/// (extra target joints held still, action 0). No learning, no kinematics.
-template <class SrcArm, class DstArm>
-class NaiveMapping {
- public:
-  using source_arm = SrcArm;                    ///< The arm the policy was trained on.
-  using target_arm = DstArm;                    ///< The arm the policy is transferred to.
-  using Scalar = typename DstArm::scalar_type;  ///< Scalar type.
-  static constexpr int src_dof = SrcArm::dof;   ///< N.
-  static constexpr int dst_dof = DstArm::dof;   ///< M.
-  static constexpr int common = src_dof < dst_dof ? src_dof : dst_dof;  ///< min(N, M).
-
-  /// `T_s`: the first min(N, M) target joints, zeros after.
-  [[nodiscard]] Vector<Scalar, src_dof> map_joints(const Vector<Scalar, dst_dof>& q_dst) const {
-    Vector<Scalar, src_dof> q = Vector<Scalar, src_dof>::Zero();
-    q.template head<common>() = q_dst.template head<common>();
-    return q;
-  }
-  /// `T_a`: the source action on the first min(N, M) target joints, zeros after.
-  [[nodiscard]] Vector<Scalar, dst_dof> map_action(const Vector<Scalar, src_dof>& a_src,
-                                                   const Vector<Scalar, dst_dof>& /*q_dst*/) const {
-    Vector<Scalar, dst_dof> a = Vector<Scalar, dst_dof>::Zero();
-    a.template head<common>() = a_src.template head<common>();
-    return a;
-  }
-};
-
-static_assert(ArmMapping<NaiveMapping<PlanarArm<2>, PlanarArm<3>>>);
 
 namespace detail {
 

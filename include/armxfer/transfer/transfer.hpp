@@ -8,5 +8,6 @@
 #include <armxfer/transfer/arm_mapping.hpp>
 #include <armxfer/transfer/finetune.hpp>
 #include <armxfer/transfer/mapping.hpp>
+#include <armxfer/transfer/naive_mapping.hpp>
 #include <armxfer/transfer/transferred.hpp>
 #include <armxfer/transfer/unn.hpp>
