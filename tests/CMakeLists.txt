@@ -34,6 +34,20 @@ foreach(layer ${ARMXFER_TEST_LAYERS})
   endif()
 endforeach()
 
+# Compile-failure tests: armxfer_compile_test(LAYER NAME SOURCE [-DEXPECT=re1@@re2 | -DEXPECT_SUCCESS=1]
+# [-DDEFINES=A|B]) runs the compiler with -fsyntax-only on LAYER/compile_fail/SOURCE, with the
+# library's include paths, through expect_compile_error.cmake (LABELS LAYER).
+set(_compile_test_includes
+    "${PROJECT_SOURCE_DIR}/include|$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>|$<JOIN:$<TARGET_PROPERTY:Boost::headers,INTERFACE_INCLUDE_DIRECTORIES>,|>")
+function(armxfer_compile_test layer name source)
+  add_test(NAME ${layer}/${name}
+           COMMAND "${CMAKE_COMMAND}" "-DCXX=${CMAKE_CXX_COMPILER}"
+                   "-DSOURCE=${CMAKE_CURRENT_FUNCTION_LIST_DIR}/${layer}/compile_fail/${source}"
+                   "-DINCLUDES=${_compile_test_includes}" ${ARGN}
+                   -P "${CMAKE_CURRENT_FUNCTION_LIST_DIR}/expect_compile_error.cmake")
+  set_tests_properties(${layer}/${name} PROPERTIES LABELS ${layer} TIMEOUT 300)
+endfunction()
+
 file(GLOB extra_cmake CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/tests.cmake)
 foreach(f ${extra_cmake})
   include(${f})

@@ -79,6 +79,23 @@ std::string error_of(auto&& f) {
 
 }  // namespace
 
+TEST_CASE("reflect: field counts of aggregates and of their field lists agree", "[reflect]") {
+  // Every kind of field the reflection supports counts as one: scalars, strings, enums, arrays
+  // and nested structs.
+  STATIC_REQUIRE(armxfer::aggregate_field_count<reflect_test::Inner>() == 2);
+  STATIC_REQUIRE(armxfer::aggregate_field_count<reflect_test::TestParams>() == 11);
+  STATIC_REQUIRE(armxfer::reflected_field_count<reflect_test::TestParams>() == 11);
+  STATIC_REQUIRE(armxfer::aggregate_field_count<reflect_test::Defined>() == 2);
+  STATIC_REQUIRE(armxfer::reflects_every_field<reflect_test::TestParams>);
+  STATIC_REQUIRE(armxfer::reflects_every_field<armxfer::ReflectTestParams>);
+  struct Unlisted {
+    int a = 0;
+    std::array<double, 3> b{};
+    std::string c;
+  };
+  STATIC_REQUIRE(armxfer::aggregate_field_count<Unlisted>() == 3);
+}
+
 TEST_CASE("reflect: Reflected concept", "[reflect]") {
   STATIC_REQUIRE(armxfer::Reflected<TestParams>);
   STATIC_REQUIRE(armxfer::Reflected<const TestParams&>);

@@ -1,12 +1,19 @@
-# Compiles SOURCE with CXX (-std=c++20 -fsyntax-only, include dirs INCLUDES, '|'-separated) and
+# Compiles SOURCE with CXX (-std=c++20 -fsyntax-only, include dirs INCLUDES and macros DEFINES, each
+# '|'-separated) and
 # checks the outcome: with EXPECT_SUCCESS, that it compiles; otherwise that it fails AND that the
 # diagnostics match every regular expression in EXPECT ('@@'-separated).
-#   cmake -DCXX=g++ -DSOURCE=x.cpp -DINCLUDES=a|b -DEXPECT=re1@@re2 -P expect_compile_error.cmake
+#   cmake -DCXX=g++ -DSOURCE=x.cpp -DINCLUDES=a|b [-DDEFINES=X|Y=1] -DEXPECT=re1@@re2 -P expect_compile_error.cmake
 string(REPLACE "|" ";" _incs "${INCLUDES}")
 set(_args -std=c++20 -fsyntax-only)
 foreach(_i IN LISTS _incs)
   if(_i)
     list(APPEND _args "-I${_i}")
+  endif()
+endforeach()
+string(REPLACE "|" ";" _defs "${DEFINES}")
+foreach(_d IN LISTS _defs)
+  if(_d)
+    list(APPEND _args "-D${_d}")
   endif()
 endforeach()
 execute_process(COMMAND "${CXX}" ${_args} "${SOURCE}" RESULT_VARIABLE _rc OUTPUT_VARIABLE _out ERROR_VARIABLE _err)
