@@ -30,7 +30,8 @@ set(ARMXFER_DOXYGEN_WARN_LOGFILE "${CMAKE_CURRENT_BINARY_DIR}/check/doxygen-warn
 configure_file(Doxyfile.in "${CMAKE_CURRENT_BINARY_DIR}/Doxyfile.check" @ONLY)
 
 if(DOXYGEN_FOUND)
-  file(GLOB_RECURSE _doc_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/include/armxfer/*.hpp")
+  file(GLOB_RECURSE _doc_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/include/armxfer/*.hpp"
+       "${PROJECT_SOURCE_DIR}/include/armxfer/*.hxx")
   add_custom_command(
     OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/html/index.html"
     COMMAND "${CMAKE_COMMAND}" -E rm -f "${CMAKE_CURRENT_BINARY_DIR}/doxygen-warnings.log"
