@@ -260,6 +260,15 @@ class BasicMlp {
     return forward_one<0>(Input(x));
   }
 
+  /// @brief The Jacobian `d forward(x) / dx` (`out_dim x in_dim`) at one input, by forward-mode
+  /// differentiation through the layers (fixed-size temporaries, no allocation, no workspace).
+  /// @param x one input, a vector of `in_dim` entries.
+  template <class Derived>
+    requires(Derived::ColsAtCompileTime == 1)
+  [[nodiscard]] Eigen::Matrix<Scalar, out_dim, in_dim> jacobian(const Eigen::MatrixBase<Derived>& x) const {
+    return jacobian_one<0>(Input(x), Eigen::Matrix<Scalar, in_dim, in_dim>(Eigen::Matrix<Scalar, in_dim, in_dim>::Identity()));
+  }
+
   /// @brief The output of the last batched forward pass, `Out x B`.
   [[nodiscard]] const OutputBatch& output() const noexcept {
     return std::get<num_layers>(activations_);
@@ -346,6 +355,24 @@ class BasicMlp {
       Vector<Scalar, sizes[I + 1]> next;
       std::get<I>(layers_).template forward<Act>(h, next);
       return forward_one<I + 1>(next);
+    }
+  }
+
+  // Layer I onwards of `jacobian`: `h` is layer I's input, `J` its derivative in the network's input.
+  template <std::size_t I, int N>
+  [[nodiscard]] Eigen::Matrix<Scalar, out_dim, in_dim> jacobian_one(const Vector<Scalar, N>& h,
+                                                                    const Eigen::Matrix<Scalar, N, in_dim>& J) const {
+    if constexpr (I == std::size_t(num_layers)) {
+      return J;
+    } else {
+      using Act = std::conditional_t<I + 1 < std::size_t(num_layers), Activation, Identity>;
+      constexpr int W = sizes[I + 1];
+      Vector<Scalar, W> next;
+      std::get<I>(layers_).template forward<Act>(h, next);
+      Vector<Scalar, W> slope = Vector<Scalar, W>::Ones();  // f'(z) from the activation's output
+      Act::backward(next, slope);
+      const Eigen::Matrix<Scalar, W, in_dim> G = slope.asDiagonal() * (std::get<I>(layers_).weight() * J);
+      return jacobian_one<I + 1>(next, G);
     }
   }
 
