@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace armxfer {
@@ -115,6 +116,9 @@ class PlanarArm {
     return std::max(Scalar(0), 2 * m - reach_);
   }
 
+  /// d(joints) / d(point) of `inverse_kinematics` (N x 2, rad per length unit).
+  using IkJacobian = Eigen::Matrix<Scalar, N, 2>;
+
   /// Inverse kinematics to point `p`.
   ///
   /// N = 2: closed form on the given elbow branch (`Elbow::positive` gives q2 in [0, pi]).
@@ -124,13 +128,37 @@ class PlanarArm {
   /// phi (phi >= 0 for `Elbow::positive`, <= 0 otherwise) with the base joint pointing the
   /// end effector at `p`, where phi is found by bisection so that |FK| = |p|. For equal links this
   /// start is already exact; DLS then refines it. Deterministic: no random restarts.
+  ///
+  /// `d_q_d_p` (optional): the derivative of the returned joints with respect to `p`, on the
+  /// same branch. Exact for the closed form and for a uniform-curl start that needed no DLS
+  /// iteration (every equal-link arm): `B (J B)^-1`, `B` the curl's two directions in joint space
+  /// (the base joint; phi on joints 2..N). After DLS iterations, the converged solution's
+  /// first-order motion: `J^+ + (I - J^+ J) dq0/dp` (the iterations move the start's change
+  /// within the null space of `J` not at all). Where the point is out of range (the pose is the
+  /// closest straight or folded one) only the base joint follows the direction of `p`.
   [[nodiscard]] IkResult<Scalar, N> inverse_kinematics(const Point& p, Elbow elbow = Elbow::positive,
-                                                       const IkOptions& opt = {}) const {
+                                                       const IkOptions& opt = {}, IkJacobian* d_q_d_p = nullptr) const {
     require(p.allFinite(), "inverse_kinematics: target", p.transpose(), "must be finite");
     if constexpr (N == 2) {
-      return ik_closed_form(p, elbow, opt);
+      IkResult<Scalar, N> res = ik_closed_form(p, elbow, opt);
+      if (d_q_d_p) *d_q_d_p = closed_form_derivative(p, res.q);
+      return res;
     } else {
-      return inverse_kinematics_from(p, uniform_curl(p, elbow), opt);
+      bool phi_free = false;
+      const Configuration q0 = uniform_curl_of(p, elbow, &phi_free);
+      IkResult<Scalar, N> res = inverse_kinematics_from(p, q0, opt);
+      if (d_q_d_p) {
+        const IkJacobian start = curl_derivative(p, q0, elbow, phi_free);
+        if (res.iterations == 0) {
+          *d_q_d_p = start;
+        } else {
+          const Jacobian J = jacobian(res.q);
+          const Eigen::Matrix<Scalar, 2, 2> A = J * J.transpose();
+          const IkJacobian Jp = J.transpose() * A.inverse();
+          *d_q_d_p = Jp + (Eigen::Matrix<Scalar, N, N>::Identity() - Jp * J) * start;
+        }
+      }
+      return res;
     }
   }
 
@@ -168,6 +196,18 @@ class PlanarArm {
   /// The uniform-curl configuration whose end effector is at distance |p| in the direction of p
   /// (see `inverse_kinematics`); the closest such pose when |p| is outside its range.
   [[nodiscard]] Configuration uniform_curl(const Point& p, Elbow elbow = Elbow::positive) const {
+    return uniform_curl_of(p, elbow, nullptr);
+  }
+
+  /// Clamps every joint to the limits `[-pi, pi]`.
+  [[nodiscard]] static Configuration clamp_to_limits(const Configuration& q) noexcept {
+    return q.cwiseMax(q_min).cwiseMin(q_max);
+  }
+
+ private:
+  // `uniform_curl`; `phi_free` (optional) is set to whether phi lies strictly inside its range
+  // (|p| within the curl's radii), where it moves with |p|.
+  Configuration uniform_curl_of(const Point& p, Elbow elbow, bool* phi_free) const {
     const Scalar r = p.norm();
     const Scalar sign = elbow == Elbow::positive ? Scalar(1) : Scalar(-1);
     // |FK| as a function of phi, with q1 = 0. Decreasing from the reach at phi = 0 (for equal
@@ -180,6 +220,7 @@ class PlanarArm {
     Scalar lo = 0, hi = std::min(pi_v<Scalar>, Scalar(2) * pi_v<Scalar> / Scalar(N));
     if (r >= radius(lo)) hi = lo;
     else if (r <= radius(hi)) lo = hi;
+    if (phi_free) *phi_free = lo < hi;
     for (int it = 0; it < 60 && hi - lo > Scalar(0); ++it) {
       const Scalar mid = Scalar(0.5) * (lo + hi);
       if (mid == lo || mid == hi) break;
@@ -193,12 +234,42 @@ class PlanarArm {
     return q;
   }
 
-  /// Clamps every joint to the limits `[-pi, pi]`.
-  [[nodiscard]] static Configuration clamp_to_limits(const Configuration& q) noexcept {
-    return q.cwiseMax(q_min).cwiseMin(q_max);
+  // d(uniform curl) / dp at the start `q0` for `p`: B (J B)^-1 where phi moves, else the base
+  // joint's d atan2(p) / dp alone.
+  IkJacobian curl_derivative(const Point& p, const Configuration& q0, Elbow elbow, bool phi_free) const {
+    IkJacobian G = IkJacobian::Zero();
+    if (phi_free) {
+      Eigen::Matrix<Scalar, N, 2> B = Eigen::Matrix<Scalar, N, 2>::Zero();
+      B(0, 0) = 1;
+      B.col(1).tail(N - 1).setConstant(elbow == Elbow::positive ? Scalar(1) : Scalar(-1));
+      const Eigen::Matrix<Scalar, 2, 2> JB = jacobian(q0) * B;
+      if (std::abs(JB.determinant()) > std::numeric_limits<Scalar>::min()) G = B * JB.inverse();
+    } else {
+      G.row(0) = direction_derivative(p);
+    }
+    return G;
   }
 
- private:
+  // d atan2(p_y, p_x) / dp (zero at the origin).
+  static Eigen::Matrix<Scalar, 1, 2> direction_derivative(const Point& p) noexcept {
+    const Scalar r2 = p.squaredNorm();
+    Eigen::Matrix<Scalar, 1, 2> d = Eigen::Matrix<Scalar, 1, 2>::Zero();
+    if (r2 > Scalar(0)) d << -p.y() / r2, p.x() / r2;
+    return d;
+  }
+
+  // d(closed-form IK) / dp at its result `q`: J(q)^-1 inside the annulus, else the base joint's
+  // d atan2(p) / dp alone (the elbow stays straight or folded).
+  IkJacobian closed_form_derivative(const Point& p, const Configuration& q) const {
+    const Scalar l1 = lengths_[0], l2 = lengths_[1];
+    const Scalar c2 = (p.squaredNorm() - l1 * l1 - l2 * l2) / (2 * l1 * l2);
+    IkJacobian G = IkJacobian::Zero();
+    const Jacobian J = jacobian(q);
+    if (c2 > Scalar(-1) && c2 < Scalar(1) && std::abs(J.determinant()) > std::numeric_limits<Scalar>::min()) G = J.inverse();
+    else G.row(0) = direction_derivative(p);
+    return G;
+  }
+
   IkResult<Scalar, N> ik_closed_form(const Point& p, Elbow elbow, const IkOptions& opt) const {
     const Scalar l1 = lengths_[0], l2 = lengths_[1];
     const Scalar r2 = p.squaredNorm();
