@@ -46,6 +46,7 @@
 #include <armxfer/kinematics/joint_limits.hpp>
 #include <armxfer/kinematics/planar_arm.hpp>
 #include <armxfer/transfer/arm_mapping.hpp>
+#include <armxfer/transfer/differentiable_mapping.hpp>
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -95,6 +96,10 @@ class AnalyticMapping {
   using SrcAction = Vector<Scalar, src_dof>;        ///< Source action in [-1, 1]^N.
   using DstAction = Vector<Scalar, dst_dof>;        ///< Target action in [-1, 1]^M.
   using Options = AnalyticMappingOptions;           ///< Settings.
+  using JointJacobian = Eigen::Matrix<Scalar, src_dof, dst_dof>;         ///< d T_s / d q_dst (normalised units).
+  using JointInverseJacobian = Eigen::Matrix<Scalar, dst_dof, src_dof>;  ///< d T_s^-1 / d q_src (normalised units).
+  using ActionJacobian = Eigen::Matrix<Scalar, dst_dof, src_dof>;        ///< d T_a / d a_src at fixed joints.
+  using ActionInverseJacobian = Eigen::Matrix<Scalar, src_dof, dst_dof>; ///< d T_a^-1 / d a_dst at fixed joints.
 
   /// The mapping between `src` and `dst` (defaults: equal links of reach 1); throws
   /// `std::invalid_argument` for bad options.
@@ -104,8 +109,10 @@ class AnalyticMapping {
   }
 
   /// `T_s`: the source joints (normalised) whose end effector matches target joints `q_dst`.
-  [[nodiscard]] SrcJoints map_joints(const DstJoints& q_dst) const {
-    return transfer_joints(dst_, src_, q_dst);
+  /// `J` (optional): `d T_s / d q_dst`, on the elbow rule's branch (`PlanarArm::inverse_kinematics`'s
+  /// derivative times the target arm's Jacobian).
+  [[nodiscard]] SrcJoints map_joints(const DstJoints& q_dst, JointJacobian* J = nullptr) const {
+    return transfer_joints(dst_, src_, q_dst, J);
   }
 
   /// `T_s` keeping the branch of `q_src_prev` (normalised): damped least squares warm-started
@@ -116,23 +123,32 @@ class AnalyticMapping {
   }
 
   /// `T_s^-1`: the target joints (normalised) whose end effector matches source joints `q_src`.
-  [[nodiscard]] DstJoints unmap_joints(const SrcJoints& q_src) const { return transfer_joints(src_, dst_, q_src); }
+  /// `J` (optional): `d T_s^-1 / d q_src`.
+  [[nodiscard]] DstJoints unmap_joints(const SrcJoints& q_src, JointInverseJacobian* J = nullptr) const {
+    return transfer_joints(src_, dst_, q_src, J);
+  }
 
   /// `T_a`: the target action moving the end effector as `a_src` moves the source's, at target
-  /// joints `q_dst` (the source arm at `map_joints(q_dst)`).
-  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst) const {
-    return map_action(a_src, q_dst, map_joints(q_dst));
+  /// joints `q_dst` (the source arm at `map_joints(q_dst)`). `J` (optional): `d T_a / d a_src` at
+  /// fixed `q_dst`, exact where `T_a` is smooth: with the locked joints, the branch of the
+  /// null-space term's goal and the bound that sets its scale held (each piece is smooth), and
+  /// through `PlanarArm::inverse_kinematics`'s derivative for the goal.
+  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst, ActionJacobian* J = nullptr) const {
+    return map_action(a_src, q_dst, map_joints(q_dst), J);
   }
 
   /// `T_a` with the source joints `q_src = map_joints(q_dst)` already known (saves one IK).
-  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src) const {
-    return transfer_action(src_, dst_, a_src, q_src, q_dst);
+  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src,
+                                     ActionJacobian* J = nullptr) const {
+    return transfer_action(src_, dst_, a_src, q_src, q_dst, J);
   }
 
   /// `T_a^-1`: the source action moving the end effector as `a_dst` moves the target's, at source
   /// joints `q_src` (the target arm at `unmap_joints(q_src)`).
-  [[nodiscard]] SrcAction unmap_action(const DstAction& a_dst, const SrcJoints& q_src) const {
-    return transfer_action(dst_, src_, a_dst, unmap_joints(q_src), q_src);
+  /// `J` (optional): `d T_a^-1 / d a_dst` at fixed `q_src`.
+  [[nodiscard]] SrcAction unmap_action(const DstAction& a_dst, const SrcJoints& q_src,
+                                       ActionInverseJacobian* J = nullptr) const {
+    return transfer_action(dst_, src_, a_dst, unmap_joints(q_src), q_src, J);
   }
 
   /// The elbow branch the rule picks for configuration `q` (rad) of any arm: the sign of
@@ -151,10 +167,16 @@ class AnalyticMapping {
 
  private:
   template <class From, class To>
-  Vector<Scalar, To::dof> transfer_joints(const From& from, const To& to, const Vector<Scalar, From::dof>& qn) const {
+  Vector<Scalar, To::dof> transfer_joints(const From& from, const To& to, const Vector<Scalar, From::dof>& qn,
+                                          Eigen::Matrix<Scalar, To::dof, From::dof>* J = nullptr) const {
     const typename From::Configuration q = qn * pi_v<Scalar>;
-    const typename To::Point p = from.end_effector(q) * (to.reach() / from.reach());
-    return to.inverse_kinematics(p, elbow_of<From::dof>(q), opt_.ik).q / pi_v<Scalar>;
+    const Scalar rr = to.reach() / from.reach();
+    const typename To::Point p = from.end_effector(q) * rr;
+    typename To::IkJacobian G;
+    const Vector<Scalar, To::dof> out = to.inverse_kinematics(p, elbow_of<From::dof>(q), opt_.ik, J ? &G : nullptr).q / pi_v<Scalar>;
+    // d(out) / d(qn) = (1 / pi) G rr J_from (pi): the factors of pi cancel.
+    if (J) *J = G * (rr * from.jacobian(q));
+    return out;
   }
 
   template <class From, class To>
@@ -185,30 +207,49 @@ class AnalyticMapping {
   }
 
   // Action of arm `to` at joints `q_to_n` reproducing the end-effector displacement (in reaches)
-  // of action `a` of arm `from` at joints `q_from_n`, plus the null-space term.
+  // of action `a` of arm `from` at joints `q_from_n`, plus the null-space term; `J_a` (optional):
+  // its derivative in `a` (see `map_action`).
   template <class From, class To>
   Vector<Scalar, To::dof> transfer_action(const From& from, const To& to, const Vector<Scalar, From::dof>& a,
                                           const Vector<Scalar, From::dof>& q_from_n,
-                                          const Vector<Scalar, To::dof>& q_to_n) const {
-    constexpr int K = To::dof;
+                                          const Vector<Scalar, To::dof>& q_to_n,
+                                          Eigen::Matrix<Scalar, To::dof, From::dof>* J_a = nullptr) const {
+    constexpr int K = To::dof, NF = From::dof;
+    using DA = Eigen::Matrix<Scalar, K, NF>;
     const typename From::Configuration q_from = q_from_n * pi_v<Scalar>;
     const typename To::Configuration q_to = q_to_n * pi_v<Scalar>;
-    const Vector<Scalar, 2> v = from.jacobian(q_from) * a * (to.reach() / from.reach());
+    const Scalar rr = to.reach() / from.reach();
+    const Vector<Scalar, 2> v = from.jacobian(q_from) * a * rr;
     // Joints at a limit that the solution would push further out are locked (their Jacobian
     // column removed) and the rest re-solved: the environment would clamp them anyway.
     typename To::Jacobian J = to.jacobian(q_to);
     Vector<Scalar, K> keep = Vector<Scalar, K>::Ones();
     const Vector<Scalar, K> primary = kinematics::solve_with_joint_locking<Scalar, K>(
         J, keep, q_to, [&](const typename To::Jacobian& Jl) { return damped_solve(to, Jl, v); });
+    // With the locked joints held, primary = J^+ v is linear in a.
+    Eigen::Matrix<Scalar, K, 2> P;
+    DA d_primary;
+    if (J_a) {
+      P = kinematics::damped_pseudo_inverse<Scalar, K>(J, to.reach(), {opt_.singular_threshold, opt_.damping});
+      d_primary = P * (rr * from.jacobian(q_from));
+    }
     const Scalar m1 = primary.cwiseAbs().maxCoeff();
-    if (opt_.nullspace_gain <= 0 || !(m1 < Scalar(1))) return clip_to_unit_box<Scalar, K>(primary);
+    if (opt_.nullspace_gain <= 0 || !(m1 < Scalar(1))) {
+      Eigen::Matrix<Scalar, K, K> d_clip;
+      const Vector<Scalar, K> out = clip_to_unit_box<Scalar, K>(primary, J_a ? &d_clip : nullptr);
+      if (J_a) *J_a = d_clip * d_primary;
+      return out;
+    }
     // Secondary objective, in the null space of J: move towards the pose of arm `to` that
     // corresponds (T_s^-1 or T_s, elbow rule on the *predicted* next pose of arm `from`) to where
     // `a` takes arm `from`.
     const Scalar dq = Scalar(opt_.dq_max);
-    const typename From::Configuration next = From::clamp_to_limits(q_from + dq * a);
-    const typename To::Point p = from.end_effector(next) * (to.reach() / from.reach());
-    const typename To::Configuration goal = to.inverse_kinematics(p, elbow_of<From::dof>(next), opt_.ik).q;
+    const typename From::Configuration raw = q_from + dq * a;
+    const typename From::Configuration next = From::clamp_to_limits(raw);
+    const typename To::Point p = from.end_effector(next) * rr;
+    typename To::IkJacobian G;
+    const typename To::Configuration goal =
+        to.inverse_kinematics(p, elbow_of<From::dof>(next), opt_.ik, J_a ? &G : nullptr).q;
     Vector<Scalar, K> d;
     for (int i = 0; i < K; ++i) d[i] = J.col(i).isZero(0) ? Scalar(0) : wrap_angle(goal[i] - q_to[i]) / dq;
     const Vector<Scalar, K> null = Scalar(opt_.nullspace_gain) * (d - damped_solve(to, J, Vector<Scalar, 2>(J * d)));
@@ -217,11 +258,41 @@ class AnalyticMapping {
     // part is never scaled.
     const Scalar cap = a.cwiseAbs().maxCoeff(), mn = null.cwiseAbs().maxCoeff();
     Scalar s = mn > cap ? cap / mn : Scalar(1);
+    int bound = -1;  // the entry whose box bound sets s (-1: the cap or 1)
     for (int i = 0; i < K; ++i) {
-      if (null[i] > Scalar(0)) s = std::min(s, (Scalar(1) - primary[i]) / null[i]);
-      else if (null[i] < Scalar(0)) s = std::min(s, (Scalar(-1) - primary[i]) / null[i]);
+      const Scalar t = null[i] > Scalar(0)   ? (Scalar(1) - primary[i]) / null[i]
+                       : null[i] < Scalar(0) ? (Scalar(-1) - primary[i]) / null[i]
+                                             : s;
+      if (t < s) s = t, bound = i;
     }
-    return primary + std::max(Scalar(0), s) * null;
+    const Scalar scale = std::max(Scalar(0), s);
+    if (J_a) {
+      // d null / da = g (I - J^+ J) dd / da, dd / da = G dp / da / dq on the free joints,
+      // dp / da = rr J_from(next) d next / da, d next / da = dq on the joints the clamp leaves.
+      Eigen::Matrix<Scalar, 2, NF> dp = rr * from.jacobian(next);
+      for (int j = 0; j < NF; ++j) dp.col(j) *= (raw[j] > From::q_min && raw[j] < From::q_max) ? dq : Scalar(0);
+      DA dd = G * dp / dq;
+      for (int i = 0; i < K; ++i)
+        if (J.col(i).isZero(0)) dd.row(i).setZero();
+      const DA d_null = Scalar(opt_.nullspace_gain) * (dd - P * (J * dd));
+      Eigen::Matrix<Scalar, 1, NF> ds = Eigen::Matrix<Scalar, 1, NF>::Zero();
+      if (s > Scalar(0)) {
+        if (bound >= 0) {
+          const Scalar b = null[bound] > Scalar(0) ? Scalar(1) : Scalar(-1);
+          ds = (-d_primary.row(bound) * null[bound] - (b - primary[bound]) * d_null.row(bound)) / (null[bound] * null[bound]);
+        } else if (mn > cap) {
+          Index ka = 0, kn = 0;
+          a.cwiseAbs().maxCoeff(&ka);
+          null.cwiseAbs().maxCoeff(&kn);
+          Eigen::Matrix<Scalar, 1, NF> d_cap = Eigen::Matrix<Scalar, 1, NF>::Zero();
+          d_cap[ka] = a[ka] >= Scalar(0) ? Scalar(1) : Scalar(-1);
+          const Eigen::Matrix<Scalar, 1, NF> d_mn = (null[kn] >= Scalar(0) ? Scalar(1) : Scalar(-1)) * d_null.row(kn);
+          ds = (d_cap * mn - cap * d_mn) / (mn * mn);
+        }
+      }
+      *J_a = d_primary + scale * d_null + null * ds;
+    }
+    return primary + scale * null;
   }
 
   SrcArm src_;
@@ -229,6 +300,6 @@ class AnalyticMapping {
   Options opt_;
 };
 
-static_assert(ArmMapping<AnalyticMapping<PlanarArm<2>, PlanarArm<3>>>);
+static_assert(DifferentiableArmMapping<AnalyticMapping<PlanarArm<2>, PlanarArm<3>>>);
 
 }  // namespace armxfer

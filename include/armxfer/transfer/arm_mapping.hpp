@@ -41,9 +41,23 @@ concept ArmMapping =
 
 /// `v` scaled down (if needed) so that its largest absolute entry is at most 1: the direction is
 /// kept, unlike entry-wise clipping. A vector with a non-finite entry is returned unchanged.
+///
+/// `d_v` (optional): the derivative of the result with respect to `v`: the identity where
+/// `|v|_inf <= 1`, else `I / m - v sign(v_k) e_k^T / m^2` with `m = |v_k|` the largest entry (the
+/// first of equal ones).
 template <class Scalar, int K>
-[[nodiscard]] Vector<Scalar, K> clip_to_unit_box(const Vector<Scalar, K>& v) noexcept {
+[[nodiscard]] Vector<Scalar, K> clip_to_unit_box(const Vector<Scalar, K>& v,
+                                                 Eigen::Matrix<Scalar, K, K>* d_v = nullptr) noexcept {
   const Scalar m = v.cwiseAbs().maxCoeff();
+  if (d_v) {
+    d_v->setIdentity();
+    if (m > Scalar(1)) {
+      Index k = 0;
+      v.cwiseAbs().maxCoeff(&k);
+      *d_v /= m;
+      d_v->col(k) -= v * ((v[k] >= Scalar(0) ? Scalar(1) : Scalar(-1)) / (m * m));
+    }
+  }
   return m > Scalar(1) ? Vector<Scalar, K>(v / m) : v;
 }
 

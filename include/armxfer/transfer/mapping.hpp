@@ -48,5 +48,6 @@
 namespace armxfer {
 
 static_assert(InvertibleArmMapping<Mapping<PlanarArm<2>, PlanarArm<3>>>);
+static_assert(DifferentiableArmMapping<Mapping<PlanarArm<2>, PlanarArm<3>>>);
 
 }  // namespace armxfer

@@ -6,6 +6,7 @@
 #include <armxfer/transfer/alignment.hpp>
 #include <armxfer/transfer/analytic_mapping.hpp>
 #include <armxfer/transfer/arm_mapping.hpp>
+#include <armxfer/transfer/differentiable_mapping.hpp>
 #include <armxfer/transfer/finetune.hpp>
 #include <armxfer/transfer/mapping.hpp>
 #include <armxfer/transfer/naive_mapping.hpp>

@@ -30,10 +30,12 @@
 #include <armxfer/transfer/aligned.hpp>
 #include <armxfer/transfer/alignment.hpp>
 #include <armxfer/transfer/arm_mapping.hpp>
+#include <armxfer/transfer/differentiable_mapping.hpp>
 #include <armxfer/transfer/mapping/config.hpp>
 #include <armxfer/transfer/mapping/measure.hpp>
 
 #include <Eigen/Core>
+#include <Eigen/QR>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -91,6 +93,8 @@ class Mapping {
   using DstJoints = Vector<Scalar, dst_dof>;         ///< Normalised target joints.
   using SrcAction = Vector<Scalar, src_dof>;         ///< Source action.
   using DstAction = Vector<Scalar, dst_dof>;         ///< Target action.
+  using JointJacobian = Eigen::Matrix<Scalar, src_dof, dst_dof>;   ///< d T_s / d q_dst (normalised units).
+  using ActionJacobian = Eigen::Matrix<Scalar, dst_dof, src_dof>;  ///< d T_a / d a_src at fixed joints.
   using ParamVector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;  ///< All parameters, flat.
   /// Total number of parameters of the four networks.
   static constexpr Index num_params =
@@ -134,8 +138,24 @@ class Mapping {
   // ---- inference (ArmMapping) ----------------------------------------------------------------
 
   /// `T_s`: source joints (normalised, wrapped to [-1, 1)) for target joints `q_dst` (normalised).
-  [[nodiscard]] SrcJoints map_joints(const DstJoints& q_dst) const {
-    return refine(dst_, src_, q_dst, wrap_joints(ts_.forward(q_dst)));
+  /// `J` (optional): `d T_s / d q_dst`, the `T_s` network's input Jacobian (the wrap has slope 1);
+  /// with `refine_iterations` > 0, that of the refined point to first order, as if the refinement
+  /// converged onto the end-effector constraint: `J_s^+ (R_s / R_d) J_d + (I - J_s^+ J_s) dT_s/dq`
+  /// (`J_s` at the refined point, `J_d` at `q_dst`, both in normalised units, `J_s^+` the
+  /// pseudo-inverse). Not the derivative where the refinement stops short of the constraint or
+  /// holds a joint at its limit.
+  [[nodiscard]] SrcJoints map_joints(const DstJoints& q_dst, JointJacobian* J = nullptr) const {
+    const SrcJoints out = refine(dst_, src_, q_dst, wrap_joints(ts_.forward(q_dst)));
+    if (J) {
+      *J = ts_.jacobian(q_dst);
+      if (config_.refine_iterations > 0) {
+        const Eigen::Matrix<Scalar, 2, src_dof> Js = src_.jacobian(out * pi_v<Scalar>);
+        const Eigen::Matrix<Scalar, src_dof, 2> Jp = Js.completeOrthogonalDecomposition().pseudoInverse();
+        *J = Jp * ((src_.reach() / dst_.reach()) * dst_.jacobian(q_dst * pi_v<Scalar>)) +
+             (Eigen::Matrix<Scalar, src_dof, src_dof>::Identity() - Jp * Js) * *J;
+      }
+    }
+    return out;
   }
   /// The inference-time refinement of `T_s`: `guess` (normalised source joints) after
   /// `config().refine_iterations` damped-least-squares steps towards the target arm's end effector
@@ -150,16 +170,31 @@ class Mapping {
   }
   /// `T_a`: target action for source action `a_src` at target joints `q_dst`, scaled into [-1, 1]
   /// keeping its direction (with `refine_action`, refined at the source joints `map_joints(q_dst)`).
-  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst) const {
-    if (config_.refine_action) return map_action(a_src, q_dst, map_joints(q_dst));
-    return clip_to_unit_box<Scalar, dst_dof>(action_output(a_src, q_dst));
+  /// `J` (optional): `d T_a / d a_src` at fixed `q_dst`: the `T_a` network's input Jacobian, with
+  /// `refine_action` through its affine map `E a0 + F a + c` (active set held), then the box
+  /// scaling's (`clip_to_unit_box`).
+  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst, ActionJacobian* J = nullptr) const {
+    if (config_.refine_action) return map_action(a_src, q_dst, map_joints(q_dst), J);
+    DstActionJacobianClip d_clip;
+    const DstAction out = clip_to_unit_box<Scalar, dst_dof>(action_output(a_src, q_dst), J ? &d_clip : nullptr);
+    if (J) *J = d_clip * action_input_jacobian(a_src, q_dst);
+    return out;
   }
   /// `T_a` with the source joints `q_src = map_joints(q_dst)` already known (saves the `T_s` that
-  /// `refine_action` needs; `q_src` is not read without it).
-  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src) const {
+  /// `refine_action` needs; `q_src` is not read without it). `J`: as above.
+  [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src,
+                                     ActionJacobian* J = nullptr) const {
     const DstAction a0 = action_output(a_src, q_dst);
-    if (!config_.refine_action) return clip_to_unit_box<Scalar, dst_dof>(a0);
-    return clip_to_unit_box<Scalar, dst_dof>(action_refinement(a_src, q_dst, q_src, a0).apply(a0, a_src));
+    DstActionJacobianClip d_clip;
+    if (!config_.refine_action) {
+      const DstAction out = clip_to_unit_box<Scalar, dst_dof>(a0, J ? &d_clip : nullptr);
+      if (J) *J = d_clip * action_input_jacobian(a_src, q_dst);
+      return out;
+    }
+    const ActionRefinement r = action_refinement(a_src, q_dst, q_src, a0);
+    const DstAction out = clip_to_unit_box<Scalar, dst_dof>(r.apply(a0, a_src), J ? &d_clip : nullptr);
+    if (J) *J = d_clip * (r.E * action_input_jacobian(a_src, q_dst) + r.F);
+    return out;
   }
   /// `T_a^-1`: source action for target action `a_dst` at source joints `q_src`, scaled into [-1, 1]
   /// (with `refine_action`, refined at the target joints `unmap_joints(q_src)`).
@@ -347,6 +382,15 @@ class Mapping {
     opt.max_iterations = config_.refine_iterations;
     opt.tolerance = 1e-7;
     return wrap_joints(Vector<Scalar, To::dof>(to.inverse_kinematics_from(p, guess * pi_v<Scalar>, opt).q / pi_v<Scalar>));
+  }
+
+  using DstActionJacobianClip = Eigen::Matrix<Scalar, dst_dof, dst_dof>;
+
+  // d (the `T_a` network's output) / d a_src.
+  ActionJacobian action_input_jacobian(const SrcAction& a_src, const DstJoints& q_dst) const {
+    Vector<Scalar, src_dof + dst_dof> x;
+    x << a_src, (config_.conditioned_action ? q_dst : DstJoints(DstJoints::Zero()));
+    return ta_.jacobian(x).template leftCols<src_dof>();
   }
 
   // The `T_a` network's output (before the box scaling).
