@@ -148,6 +148,11 @@ inline constexpr std::string_view library_version = "0.1.0";
 /// rounding to the mapping's scalar, as `AnalyticMapping` does (`kinematics::damped_normal`).
 /// Stages that do not refine keep their keys.
 inline constexpr int action_refinement_revision = 3;
+/// The revision of the gradient through a fixed mapping's `T_a` in fine-tuning
+/// (`TransferChainNet`), in the key of the transfer stages of the fixed mappings (naive,
+/// analytic): 1 = central differences with step 1e-2, 2 = the mapping's Jacobian
+/// (`DifferentiableArmMapping`).
+inline constexpr int fixed_mapping_gradient_revision = 2;
 
 /// The methods compared on the target, in report order.
 enum class Method { scratch, random, naive, time, dtw, kinematic, analytic, unn };
@@ -434,7 +439,8 @@ class Study {
                     concat(ppo_text(steps, derive_seed(std::uint64_t(s), 500 + std::uint64_t(m)), true), "\nfreeze=",
                            cfg_.freeze_source,
                            // A fixed mapping (naive, analytic) has no networks to freeze.
-                           learned ? concat(" freeze_mapping=", cfg_.finetune_freeze_mapping) : std::string(),
+                           learned ? concat(" freeze_mapping=", cfg_.finetune_freeze_mapping)
+                                   : concat(" fixed_mapping_gradient_revision=", fixed_mapping_gradient_revision),
                            "\npolicy=", pol.key, " mapping=", mk));
         }
       const auto seed = std::uint64_t(s);

@@ -158,7 +158,7 @@ TEST_CASE("A frozen block's gradient is skipped, the others' are unchanged bit f
   CHECK(grads_with(true, true).isZero(0));
 }
 
-TEST_CASE("TransferChainNet gradient through fixed mappings (naive: exact, analytic: differenced T_a)",
+TEST_CASE("TransferChainNet gradient through fixed mappings matches finite differences",
           "[transfer][finetune][gradient]") {
   Rng rng(4);
   const Eigen::MatrixXd X = random_obs(rng, 5, 6, 0.6);
@@ -171,12 +171,11 @@ TEST_CASE("TransferChainNet gradient through fixed mappings (naive: exact, analy
     CHECK(r.passed(1e-5));
   }
   {
+    // Through T_a's exact Jacobian (AnalyticMapping::map_action's optional output).
     using Chain = TransferChainNet<NetD, AnalyticMapping<Arm2d, Arm3d>>;
-    // T_a's vector-Jacobian product is itself a central difference (step 1e-4 here): compare
-    // loosely, but tightly enough that a wrong chain (e.g. a transposed Jacobian) fails.
-    const auto r = check_chain(Chain(source_policy(3), AnalyticMapping<Arm2d, Arm3d>(), 1e-4), X, W);
+    const auto r = check_chain(Chain(source_policy(3), AnalyticMapping<Arm2d, Arm3d>()), X, W);
     INFO("analytic: rel " << r.max_rel_error << " worst " << r.worst_analytic << " vs " << r.worst_numeric);
-    CHECK(r.max_rel_error < 1e-3);
+    CHECK(r.passed(1e-5));
   }
 }
 

@@ -15,6 +15,7 @@
 #include <armxfer/core/types.hpp>
 #include <armxfer/rl/gaussian_policy.hpp>
 #include <armxfer/transfer/arm_mapping.hpp>
+#include <armxfer/transfer/differentiable_mapping.hpp>
 #include <armxfer/transfer/mapping.hpp>
 #include <armxfer/transfer/naive_mapping.hpp>
 
@@ -38,7 +39,8 @@ concept LearnedArmMapping = ArmMapping<Map> && requires(const Map& m) {
 };
 
 /// d clip_box(z) / dz applied to an upstream gradient `g` (vector-Jacobian product), where
-/// `clip_box(z) = z / max(1, |z|_inf)`.
+/// `clip_box(z) = z / max(1, |z|_inf)`: the transpose of `clip_to_unit_box`'s Jacobian, applied
+/// without forming it.
 template <class Scalar, int K>
 Vector<Scalar, K> clip_box_backward(const Vector<Scalar, K>& z, const Vector<Scalar, K>& g) {
   Index k = 0;
@@ -92,10 +94,9 @@ struct ChainMappingNets<Map, true> {
 /// Backward: exact through the networks, the clamp and the box scaling; through the action
 /// refinement with its active set (locked joints, the null-space step's bounds) fixed, `E`, `F`
 /// and `c` taken as constants of `s` (as the
-/// refinement of `T_s` is). Through a fixed mapping's
-/// `T_a` (e.g. `AnalyticMapping`, piecewise smooth with joint-limit locking) the vector-Jacobian
-/// product uses central differences with step `fd_step` in the source action, computed in
-/// `backward` only (rollouts call `forward` alone).
+/// refinement of `T_s` is). Through a fixed mapping's `T_a` (a `DifferentiableArmMapping`, e.g.
+/// `AnalyticMapping`, piecewise smooth with joint-limit locking): `J^T g` with the mapping's
+/// Jacobian `J = d T_a / d a_src`, computed in `backward` only (rollouts call `forward` alone).
 ///
 /// Parameters: one contiguous buffer `[policy net | T_s net | T_a net]` (the mapping networks only
 /// for a learned mapping). Writes through the non-const `params()` are seen by the next forward.
@@ -103,6 +104,10 @@ struct ChainMappingNets<Map, true> {
 /// so one object must not be used from two threads at once (PPO uses one copy per worker).
 template <DifferentiableNet PolicyNet, ArmMapping Map>
 class TransferChainNet {
+  static_assert(detail::LearnedArmMapping<Map> || DifferentiableArmMapping<Map>,
+                "TransferChainNet<PolicyNet, Map>: a fixed mapping must model DifferentiableArmMapping "
+                "(map_action(a_src, q_dst, ActionJacobian*)), so that fine-tuning can back-propagate through T_a");
+
  public:
   using Scalar = typename PolicyNet::Scalar;                         ///< Scalar type.
   static constexpr int src_dof = Map::source_arm::dof;               ///< N.
@@ -121,13 +126,10 @@ class TransferChainNet {
   using OutputBatch = Eigen::Matrix<Scalar, out_dim, Eigen::Dynamic>;///< Target action means.
 
   /// The chain of the source policy `policy` (its mean network and, when it normalises its input,
-  /// its normaliser, frozen) through `map`. `fd_step`: the finite-difference step (in action
-  /// units) for a fixed mapping's `T_a`.
+  /// its normaliser, frozen) through `map`.
   template <class Policy>
-  TransferChainNet(const Policy& policy, Map map, Scalar fd_step = Scalar(1e-2))
-      : map_(std::move(map)), net_(policy.net), normalize_(policy.normalize_input), normalizer_(policy.normalizer),
-        fd_step_(fd_step) {
-    require(std::isfinite(double(fd_step)) && fd_step > 0, "TransferChainNet: fd_step", fd_step, "must be > 0");
+  TransferChainNet(const Policy& policy, Map map)
+      : map_(std::move(map)), net_(policy.net), normalize_(policy.normalize_input), normalizer_(policy.normalizer) {
     if constexpr (learned) {
       ts_ = map_.joint_net();
       ta_ = map_.action_net();
@@ -287,7 +289,7 @@ class TransferChainNet {
         d_mu_ = detail::input_gradient(ta_, d_pre_, !freeze_mapping_).topRows(src_dof);
       }
     } else {
-      for (Index b = 0; b < B; ++b) d_mu_.col(b) = fixed_action_vjp(b, Vector<Scalar, dst_dof>(d_pre_.col(b)));
+      for (Index b = 0; b < B; ++b) d_mu_.col(b) = fixed_action_jacobian(b).transpose() * d_pre_.col(b);
     }
     // Through the clamp of the mean to [-1, 1].
     d_mu_ = (mu_.array().abs() <= Scalar(1)).select(d_mu_, Scalar(0));
@@ -363,17 +365,16 @@ class TransferChainNet {
   Vector<Scalar, dst_dof> fixed_action(const Vector<Scalar, src_dof>& a, Index b) const {
     return fixed_action_at(a, Vector<Scalar, dst_dof>(q_.col(b)), Vector<Scalar, src_dof>(src_joints_.col(b)));
   }
-  // g^T d T_a(a) / da at column b, by central differences in a.
-  Vector<Scalar, src_dof> fixed_action_vjp(Index b, const Vector<Scalar, dst_dof>& g) const {
-    Vector<Scalar, src_dof> out;
+  // d T_a / d a of a fixed mapping at column b of the last batched forward.
+  Eigen::Matrix<Scalar, dst_dof, src_dof> fixed_action_jacobian(Index b) const {
+    Eigen::Matrix<Scalar, dst_dof, src_dof> J;
     const Vector<Scalar, src_dof> a = mu_c_.col(b);
-    for (int k = 0; k < src_dof; ++k) {
-      Vector<Scalar, src_dof> ap = a, am = a;
-      ap[k] += fd_step_;
-      am[k] -= fd_step_;
-      out[k] = g.dot(fixed_action(ap, b) - fixed_action(am, b)) / (Scalar(2) * fd_step_);
-    }
-    return out;
+    const Vector<Scalar, dst_dof> q = q_.col(b);
+    if constexpr (requires { map_.map_action(a, q, Vector<Scalar, src_dof>(), &J); })
+      static_cast<void>(map_.map_action(a, q, Vector<Scalar, src_dof>(src_joints_.col(b)), &J));
+    else
+      static_cast<void>(map_.map_action(a, q, &J));
+    return J;
   }
 
   Map map_;
@@ -382,7 +383,6 @@ class TransferChainNet {
   mutable typename detail::ChainMappingNets<Map>::ActionNet ta_{};
   bool normalize_ = true;
   RunningNormalizer<PolicyNet::in_dim, Scalar> normalizer_;  // the source policy's, frozen
-  Scalar fd_step_;
   ParamVector params_, grads_;
   mutable bool dirty_ = false;
   bool freeze_policy_ = false;
