@@ -4,7 +4,9 @@
 // the layers"). Every stage is cached (stages.hpp); the report is rebuilt from the stages on
 // every run.
 #include "cli.hpp"
+#include "methods.hpp"
 #include "stages.hpp"
+#include "study_config.hpp"
 #include "study_unn.hpp"
 
 #include <armxfer/eval/eval.hpp>
@@ -19,124 +21,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <span>
+#include <stdexcept>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
-
-namespace armxfer::study {
-
-/// The study's configuration (reflected: `--set study.<field>=<value>`).
-struct StudyConfig {
-  int seeds = 5;                                ///< Seeds; every method runs on each.
-  std::uint64_t first_seed = 1;                 ///< Seeds are first_seed, first_seed + 1, ...
-  int workers = 2;                              ///< Stages run in parallel (one thread each).
-  std::int64_t reach_steps = 3'000'000;         ///< PPO on source Reach and on target Reach (the Reach scratch baseline).
-  std::int64_t record_reach_steps = 2'000'000;  ///< PPO on target Reach for the policy that records the aligned episodes, counted in time to threshold (equal to reach_steps: the Reach scratch baseline records). Measured with one fit per mapping (study.mapping_restarts=1): at 2M the kinematic mapping's fine-tuning is at the threshold on 4 of 5 seeds, seeds 1-5 and 6-10 alike, and its median speed-up clears 5x (6.67x, 7.12x; with 4 restarts 4.78x, 7.12x; with the action refinement too, 7.33x, 7.12x); at 3M (the baseline) it is 1.98x and 4.75x, the time and dtw mappings transferring better; at 1M two of five recording policies succeed on 14% and 51% of the episodes and the learned mappings lose (docs/experiments.md, "The recording budget").
-  std::int64_t src_push_steps = 40'000'000;     ///< PPO on source Push (at 16M it succeeds on 0.79 of the episodes, at 40M on 0.93).
-  std::int64_t scratch_push_steps = 32'000'000; ///< PPO from scratch on target Push (the baseline; at 24M two of five seeds were still climbing, at 32M all five are at their plateau).
-  std::int64_t finetune_push_steps = 2'000'000; ///< Fine-tuning on target Push, per method.
-  std::int64_t finetune_reach_steps = 300'000;  ///< Fine-tuning on target Reach, per method.
-  int eval_points = 8;                          ///< Evaluations per learning curve (plus the one at step 0).
-  int eval_episodes = 100;                      ///< Episodes per evaluation.
-  std::uint64_t eval_seed = 12345;              ///< Base seed of every evaluation (same episodes for all methods).
-  int record_episodes = 200;                    ///< Aligned Reach episodes recorded per seed.
-  int mapping_epochs = 40;                      ///< Epochs of each mapping fit.
-  int mapping_restarts = 4;                     ///< mapping.restarts of every learned mapping: 4 fits from their own splits and initialisations, the one whose T_s fits its held-out pairs best kept (at 1, one kinematic fit in five on seeds 1-5 and on 6-10 leaves the Push transfer at 0.62 and 0.36 against 0.85-0.94: docs/experiments.md, "Mapping restarts").
-  double kinematic_weight = 100.0;              ///< w_kinematic of the kinematic variant.
-  int kinematic_samples = 1024;                 ///< mapping.kinematic_samples of the kinematic variant: uniformly drawn joints and actions per batch for its kinematic terms (0 = the aligned pairs only).
-  int refine_iterations = 2;                    ///< Inference-time IK refinement of the kinematic variant.
-  bool refine_action = true;                    ///< mapping.refine_action of the kinematic variant: its T_a corrected to the source action's end-effector displacement at inference (docs/experiments.md, "Action refinement").
-  bool freeze_source = false;                   ///< Fine-tuning keeps the source policy network fixed.
-  double finetune_learning_rate = 1e-4;         ///< Adam step size of fine-tuning (ppo.learning_rate trains from scratch).
-  int finetune_critic_warmup = 3;               ///< Fine-tuning's first iterations train only the fresh critic (ppo.critic_warmup_iterations; 3 x 16384 steps at the default PPO batch).
-  bool finetune_freeze_mapping = true;          ///< Fine-tuning keeps a learned mapping's networks fixed.
-
-  /// A step budget: its key, its value, and whether its stages fine-tune (their PPO iteration is
-  /// the fine-tuning configuration's).
-  struct Budget {
-    const char* key;
-    std::int64_t steps;
-    bool finetune;
-  };
-  [[nodiscard]] std::array<Budget, 6> budgets() const {
-    return {{{"study.reach_steps", reach_steps, false},
-             {"study.record_reach_steps", record_reach_steps, false},
-             {"study.src_push_steps", src_push_steps, false},
-             {"study.scratch_push_steps", scratch_push_steps, false},
-             {"study.finetune_push_steps", finetune_push_steps, true},
-             {"study.finetune_reach_steps", finetune_reach_steps, true}}};
-  }
-
-  /// Whether the Reach scratch baseline is also the policy that records the aligned episodes.
-  [[nodiscard]] bool baseline_records() const noexcept { return record_reach_steps == reach_steps; }
-
-  void validate() const {
-    require(seeds >= 1 && seeds <= 64, "study.seeds", seeds, "must be in [1, 64]");
-    require(workers >= 1 && workers <= 64, "study.workers", workers, "must be in [1, 64]");
-    for (const Budget& b : budgets()) require(b.steps > 0, b.key, b.steps, "must be > 0");
-    require(eval_points >= 1, "study.eval_points", eval_points, "must be >= 1");
-    require(eval_episodes >= 1, "study.eval_episodes", eval_episodes, "must be >= 1");
-    require(record_episodes >= 2, "study.record_episodes", record_episodes, "must be >= 2 (train/validation split)");
-    require(mapping_epochs >= 1, "study.mapping_epochs", mapping_epochs, "must be >= 1");
-    require(mapping_restarts >= 1 && mapping_restarts <= 64, "study.mapping_restarts", mapping_restarts, "must be in [1, 64]");
-    require_non_negative("study.kinematic_weight", kinematic_weight);
-    require(kinematic_samples >= 0 && kinematic_samples <= 65536, "study.kinematic_samples", kinematic_samples,
-            "must be in [0, 65536]");
-    require(refine_iterations >= 0 && refine_iterations <= 100, "study.refine_iterations", refine_iterations,
-            "must be in [0, 100]");
-    require_positive("study.finetune_learning_rate", finetune_learning_rate);
-    require(finetune_critic_warmup >= 0, "study.finetune_critic_warmup", finetune_critic_warmup, "must be >= 0");
-  }
-
-  /// The `--quick` configuration: 2 seeds and small budgets (a smoke run, not a result).
-  static StudyConfig quick() {
-    StudyConfig c;
-    c.seeds = 2;
-    c.reach_steps = 600'000;
-    c.record_reach_steps = 600'000;  // the Reach baseline records
-    c.src_push_steps = 2'000'000;
-    c.scratch_push_steps = 2'000'000;
-    c.finetune_push_steps = 400'000;
-    c.finetune_reach_steps = 200'000;
-    c.eval_points = 4;
-    c.eval_episodes = 50;
-    c.record_episodes = 60;
-    c.mapping_epochs = 15;
-    c.mapping_restarts = 2;
-    c.finetune_critic_warmup = 10;  // 10 x 4096 steps at quick_ppo()'s batch
-    return c;
-  }
-
-  /// The study's PPO settings: the library defaults without the entropy bonus (`ent_coef = 0`),
-  /// the setting every published study table was measured with (README, "Results of the default
-  /// study"; the bonus became the default in session 18, README, "The entropy bonus");
-  /// `--set ppo.ent_coef=0.01` runs the study with the library default.
-  static PPOConfig ppo() {
-    PPOConfig p;
-    p.ent_coef = 0;
-    return p;
-  }
-
-  /// The `--quick` PPO settings: `ppo()` with 64-step rollouts and 4 epochs, a quarter of the
-  /// default batch and two thirds of its update per step, so the smoke run stays within 2 minutes. (The
-  /// defaults, 256 steps and 6 epochs, are the reliable ones: README, "PPO".)
-  static PPOConfig quick_ppo() {
-    PPOConfig p = ppo();
-    p.n_steps = 64;
-    p.epochs = 4;
-    return p;
-  }
-};
-
-}  // namespace armxfer::study
-
-BOOST_HANA_ADAPT_STRUCT(armxfer::study::StudyConfig, seeds, first_seed, workers, reach_steps, record_reach_steps,
-                        src_push_steps,
-                        scratch_push_steps, finetune_push_steps, finetune_reach_steps, eval_points, eval_episodes,
-                        eval_seed, record_episodes, mapping_epochs, mapping_restarts, kinematic_weight, kinematic_samples, refine_iterations, refine_action, freeze_source,
-                        finetune_learning_rate, finetune_critic_warmup, finetune_freeze_mapping);
 
 namespace armxfer::study {
 
@@ -153,47 +44,6 @@ inline constexpr int action_refinement_revision = 3;
 /// analytic): 1 = central differences with step 1e-2, 2 = the mapping's Jacobian
 /// (`DifferentiableArmMapping`).
 inline constexpr int fixed_mapping_gradient_revision = 2;
-
-/// The methods compared on the target, in report order.
-enum class Method { scratch, random, naive, time, dtw, kinematic, analytic, unn };
-inline constexpr std::array<Method, 5> transfer_methods{Method::naive, Method::time, Method::dtw, Method::kinematic,
-                                                        Method::analytic};
-inline constexpr std::array<Method, 3> learned_methods{Method::time, Method::dtw, Method::kinematic};
-/// Every method evaluated zero-shot and after target training: the mappings, then UNN.
-inline constexpr std::array<Method, 6> report_methods{Method::naive, Method::time, Method::dtw, Method::kinematic,
-                                                      Method::analytic, Method::unn};
-/// Whether a method uses the recorded aligned Reach pairs (their target steps are counted).
-inline bool uses_alignment_data(Method m) {
-  return m == Method::unn || std::find(learned_methods.begin(), learned_methods.end(), m) != learned_methods.end();
-}
-
-inline std::string method_name(Method m) {
-  switch (m) {
-    case Method::scratch: return "scratch";
-    case Method::random: return "random";
-    case Method::naive: return "naive";
-    case Method::time: return "time";
-    case Method::dtw: return "dtw";
-    case Method::kinematic: return "kinematic";
-    case Method::analytic: return "analytic";
-    case Method::unn: return "unn";
-  }
-  return "?";
-}
-
-inline std::string method_label(Method m) {
-  switch (m) {
-    case Method::scratch: return "PPO from scratch";
-    case Method::random: return "random policy";
-    case Method::naive: return "naive (copy joints)";
-    case Method::time: return "time-aligned, pair + cycle (report)";
-    case Method::dtw: return "DTW-aligned, pair + cycle";
-    case Method::kinematic: return "time-aligned + kinematic + conditioned T_a";
-    case Method::analytic: return "analytic oracle";
-    case Method::unn: return "UNN: aligned target modules + frozen source task module";
-  }
-  return "?";
-}
 
 /// The `--set` keys whose values the study decides itself, per stage or per method, with what to
 /// set instead: an override of one would be overwritten without a word, so it is refused.
@@ -281,9 +131,15 @@ class Study {
   using Naive = NaiveMapping<SrcArm, DstArm>;
   using Dataset = AlignedDataset<N, M>;
 
-  Study(const StudyArgs& a)
+  /// The study of `a`, comparing the methods of `methods` (default: `method_table`). Throws
+  /// `std::invalid_argument` for a bad override or a table with two entries of one name or number.
+  explicit Study(const StudyArgs& a, std::span<const MethodSpec> methods = method_table)
       : args_(a), cfg_(a.quick ? StudyConfig::quick() : StudyConfig{}),
-        ppo_(a.quick ? StudyConfig::quick_ppo() : StudyConfig::ppo()) {
+        ppo_(a.quick ? StudyConfig::quick_ppo() : StudyConfig::ppo()), methods_(methods.begin(), methods.end()) {
+    for (std::size_t i = 0; i < methods_.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        require(methods_[i].name != methods_[j].name && methods_[i].id != methods_[j].id, "Study: method",
+                methods_[i].name, concat("repeats the name or the number of method ", methods_[j].name));
     for (const auto& o : a.overrides) {
       const auto [key, value] = split_override(o);
       if (key.rfind("study.", 0) != 0 && key.rfind("ppo.", 0) != 0 && key.rfind("mapping.", 0) != 0)
@@ -333,6 +189,30 @@ class Study {
     std::printf("study %s: %d -> %d DoF, %d seeds, %.0f s (%d of %zu stages cached) -> %s\n", args_.name.c_str(), N, M,
                 cfg_.seeds, wall, cached_, tasks.size(), (dir_ / "report.html").string().c_str());
     return 0;
+  }
+
+  /// One stage of the plan.
+  struct PlannedStage {
+    std::string name;                ///< Its name, `stages/<name>-<key>/`.
+    std::string key;                 ///< The hash of its configuration and its inputs' keys.
+    bool cached = false;             ///< Whether it is already built.
+    std::vector<std::string> after;  ///< The stages it waits for.
+  };
+
+  /// The stages of this run, in scheduling order, without running or writing anything;
+  /// `planned_steps` (optional) receives the environment steps left to run.
+  std::vector<PlannedStage> planned_stages(std::int64_t* planned_steps = nullptr) {
+    std::vector<StageTask> tasks;
+    Progress prog;
+    plan(tasks, prog);
+    std::vector<PlannedStage> out;
+    for (const StageTask& t : tasks) {
+      PlannedStage p{t.name, t.key, t.cached, {}};
+      for (std::size_t d : t.deps) p.after.push_back(tasks[d].name);
+      out.push_back(std::move(p));
+    }
+    if (planned_steps) *planned_steps = prog.planned;
+    return out;
   }
 
  private:
@@ -385,6 +265,17 @@ class Study {
     return st;
   }
 
+  /// The entry of this study's table for `m`.
+  const MethodSpec& spec(Method m) const {
+    for (const MethodSpec& s : methods_)
+      if (s.id == m) return s;
+    throw std::invalid_argument(concat("Study: method ", int(m), " is not in the study's table"));
+  }
+  std::string name_of(Method m) const { return std::string(spec(m).name); }
+  std::string label_of(Method m) const { return std::string(spec(m).label); }
+
+  /// The fit settings of learned method `m`: the shared ones, the variant fields off, then the
+  /// method's own (`MethodSpec::configure`).
   MappingConfig mapping_config(Method m, std::uint64_t seed) const {
     MappingConfig c = mapping_;
     c.seed = seed;
@@ -393,16 +284,9 @@ class Study {
     c.kinematic_samples = 0;
     c.refine_iterations = 0;
     c.refine_action = false;
-    if (m == Method::kinematic) {
-      c.conditioned_action = true;
-      c.w_kinematic = cfg_.kinematic_weight;
-      c.kinematic_samples = cfg_.kinematic_weight > 0 ? cfg_.kinematic_samples : 0;
-      c.refine_iterations = cfg_.refine_iterations;
-      c.refine_action = cfg_.refine_action;
-    }
+    if (const auto configure = spec(m).configure) configure(c, cfg_);
     return c;
   }
-  static Alignment alignment_of(Method m) { return m == Method::dtw ? Alignment::dtw : Alignment::time; }
 
   // ---- planning -------------------------------------------------------------------------------
 
@@ -418,10 +302,12 @@ class Study {
                          : stage(seed_name("reach-rec", s), ppo_text(cfg_.record_reach_steps, std::uint64_t(s)));
       ss.record = stage(seed_name("record", s), concat("episodes=", cfg_.record_episodes, " seed=", s, "\n", ss.reach_src.key,
                                                        " ", ss.reach_rec.key));
-      for (Method m : learned_methods) {
+      for (const MethodSpec& ms : methods_) {
+        if (!ms.learned()) continue;
+        const Method m = ms.id;
         const MappingConfig mc = mapping_config(m, std::uint64_t(s));
-        ss.maps[m] = stage(seed_name(("map-" + method_name(m)).c_str(), s),
-                           concat(to_text(mc, "mapping"), "\nalign=", int(alignment_of(m)), "\n",
+        ss.maps[m] = stage(seed_name(concat("map-", ms.name).c_str(), s),
+                           concat(to_text(mc, "mapping"), "\nalign=", int(ms.alignment), "\n",
                                   mc.refine_action ? concat("action_refinement_revision=", action_refinement_revision, "\n")
                                                    : std::string(),
                                   ss.record.key));
@@ -429,13 +315,15 @@ class Study {
       ss.push_src = stage(seed_name("push-src", s), ppo_text(cfg_.src_push_steps, std::uint64_t(s)));
       ss.push_scratch = stage(seed_name("push-scratch", s), ppo_text(cfg_.scratch_push_steps, std::uint64_t(s)));
       for (int task = 0; task < 2; ++task)
-        for (Method m : transfer_methods) {
+        for (const MethodSpec& ms : methods_) {
+          if (!ms.transfers()) continue;
+          const Method m = ms.id;
           const Stage& pol = task == 0 ? ss.reach_src : ss.push_src;
-          const bool learned = std::find(learned_methods.begin(), learned_methods.end(), m) != learned_methods.end();
-          const std::string mk = learned ? ss.maps[m].key : method_name(m);
+          const bool learned = ms.learned();
+          const std::string mk = learned ? ss.maps[m].key : std::string(ms.name);
           const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
           ss.transfers[{task, m}] =
-              stage(seed_name(concat("xfer-", task == 0 ? "reach" : "push", "-", method_name(m)).c_str(), s),
+              stage(seed_name(concat("xfer-", task == 0 ? "reach" : "push", "-", ms.name).c_str(), s),
                     concat(ppo_text(steps, derive_seed(std::uint64_t(s), 500 + std::uint64_t(m)), true), "\nfreeze=",
                            cfg_.freeze_source,
                            // A fixed mapping (naive, analytic) has no networks to freeze.
@@ -510,8 +398,11 @@ class Study {
                             });
       const auto rec = add(ss.record, {rs, rr}, 0, [this, &ss, seed] { record_stage(ss, seed); });
       std::map<Method, std::size_t> map_idx;
-      for (Method m : learned_methods)
+      for (const MethodSpec& ms : methods_) {
+        if (!ms.learned()) continue;
+        const Method m = ms.id;
         map_idx[m] = add(ss.maps.at(m), {rec}, 0, [this, &ss, m, seed] { fit_stage(ss, m, seed); });
+      }
       const auto ua = add(ss.unn_align, {unn_reach_idx[std::size_t(k)], rec}, 0, [this, &ss, seed, &prog] {
         unn_stage(ss.unn_align, unn_job(unn_ppo_config(cfg_.finetune_reach_steps, seed), ss, seed, prog),
                   [](const UnnStageJob& j) { unn_align_stage<N, M>(j); });
@@ -527,7 +418,9 @@ class Study {
         });
       }
       for (int task = 0; task < 2; ++task)
-        for (Method m : transfer_methods) {
+        for (const MethodSpec& ms : methods_) {
+          if (!ms.transfers()) continue;
+          const Method m = ms.id;
           std::vector<std::size_t> deps{task == 0 ? rs : push_src_idx[std::size_t(k)]};
           if (map_idx.count(m)) deps.push_back(map_idx[m]);
           const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
@@ -544,14 +437,13 @@ class Study {
   /// scheduling order (AFTER: the stages it waits for, comma-separated, `-` for none); then
   /// `set KEY=VALUE` for every key `--set` accepts, with the value the study uses.
   int print_plan() {
-    std::vector<StageTask> tasks;
-    Progress prog;
-    plan(tasks, prog);
+    std::int64_t planned_steps = 0;
+    const std::vector<PlannedStage> stages = planned_stages(&planned_steps);
     std::printf("# study %s: %d -> %d DoF, %d seeds, %zu stages (%d cached), %.1fM env steps to run\n",
-                dir_.string().c_str(), N, M, cfg_.seeds, tasks.size(), cached_, double(prog.planned) / 1e6);
-    for (const StageTask& t : tasks) {
+                dir_.string().c_str(), N, M, cfg_.seeds, stages.size(), cached_, double(planned_steps) / 1e6);
+    for (const PlannedStage& t : stages) {
       std::string after;
-      for (std::size_t d : t.deps) after += (after.empty() ? "" : ",") + tasks[d].name;
+      for (const std::string& d : t.after) after += (after.empty() ? "" : ",") + d;
       std::printf("stage %s %s %s %s\n", t.name.c_str(), t.key.c_str(), t.cached ? "cached" : "run",
                   after.empty() ? "-" : after.c_str());
     }
@@ -645,7 +537,7 @@ class Study {
       const Dataset d = load_dataset<N, M>(ss.record / "dataset.bin");
       const MappingConfig mc = mapping_config(m, seed);
       Learned map(SrcArm::uniform(), DstArm::uniform(), mc);
-      const IndexPairs pairs = align(d, alignment_of(m));
+      const IndexPairs pairs = align(d, spec(m).alignment);
       const MappingReport rep = map.fit(d, pairs, mc);
       map.save(dir / "mapping.bin");
       JsonWriter w(2);
@@ -686,13 +578,14 @@ class Study {
       const auto policy = load_policy<Src<TaskT>>(policy_stage);
       const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
       const std::uint64_t ft_seed = derive_seed(seed, 500 + std::uint64_t(m));
-      if (m == Method::naive) {
-        zero_shot_and_finetune<TaskT>(dir, policy, Naive{}, steps, ft_seed, prog);
-      } else if (m == Method::analytic) {
-        zero_shot_and_finetune<TaskT>(dir, policy, Analytic{}, steps, ft_seed, prog);
-      } else {
-        const Learned map = Learned::load(ss.maps.at(m) / "mapping.bin");
-        zero_shot_and_finetune<TaskT>(dir, policy, map, steps, ft_seed, prog);
+      switch (spec(m).mapping) {
+        case MappingKind::naive: zero_shot_and_finetune<TaskT>(dir, policy, Naive{}, steps, ft_seed, prog); break;
+        case MappingKind::analytic: zero_shot_and_finetune<TaskT>(dir, policy, Analytic{}, steps, ft_seed, prog); break;
+        case MappingKind::learned:
+          zero_shot_and_finetune<TaskT>(dir, policy, Learned::load(ss.maps.at(m) / "mapping.bin"), steps, ft_seed, prog);
+          break;
+        case MappingKind::none:
+        case MappingKind::unn: throw std::logic_error(concat("Study: ", name_of(m), " has no mapping to transfer through"));
       }
     });
   }
@@ -755,6 +648,7 @@ class Study {
   StudyConfig cfg_;
   PPOConfig ppo_;
   MappingConfig mapping_;
+  std::vector<MethodSpec> methods_;
   std::filesystem::path dir_, stages_;
   std::vector<SeedStages> seeds_;
   std::map<std::string, std::string> descriptions_;

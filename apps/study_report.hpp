@@ -75,9 +75,11 @@ void Study<N, M>::report() {
     record_steps[std::size_t(k)] = r.at("target_env_steps").as_double();
     record_steps_mean += record_steps[std::size_t(k)] / S;
   }
-  for (Method m : learned_methods) {
-    js.key(method_name(m)).begin_object();
-    std::vector<std::string> row{method_label(m)};
+  for (const MethodSpec& ms : methods_) {
+    if (!ms.learned()) continue;
+    const Method m = ms.id;
+    js.key(name_of(m)).begin_object();
+    std::vector<std::string> row{label_of(m)};
     for (const auto& key : map_keys) {
       std::vector<double> xs;
       for (int k = 0; k < S; ++k) {
@@ -132,7 +134,9 @@ void Study<N, M>::report() {
   }
 
   // Mapping end-effector error over the workspace (first seed), one heatmap per variant.
-  for (Method m : learned_methods) {
+  for (const MethodSpec& ms : methods_) {
+    if (!ms.learned()) continue;
+    const Method m = ms.id;
     const Learned map = Learned::load(seeds_[0].maps.at(m) / "mapping.bin");
     const int G = 41;
     Eigen::MatrixXd err(G, G);
@@ -152,12 +156,12 @@ void Study<N, M>::report() {
         err(r, c) = double((src.end_effector(qs * pi_v<float>) / src.reach() - dst.end_effector(q) / dst.reach()).norm());
       }
     ChartOptions o;
-    o.title = concat("|FK_src(T_s(q)) - FK_dst(q)| over the target annulus: ", method_name(m), " (seed ", cfg_.first_seed, ")");
+    o.title = concat("|FK_src(T_s(q)) - FK_dst(q)| over the target annulus: ", name_of(m), " (seed ", cfg_.first_seed, ")");
     o.x_label = "x / reach";
     o.y_label = "y / reach";
     o.value_min = 0;
-    maps_sec.figures.push_back({concat("Mapping end-effector error: ", method_label(m)),
-                                concat("mapping_error_", method_name(m), ".svg"),
+    maps_sec.figures.push_back({concat("Mapping end-effector error: ", label_of(m)),
+                                concat("mapping_error_", name_of(m), ".svg"),
                                 heatmap_svg(err, -1, 1, -1, 1, o, "error / reach"),
                                 "Target configurations from closed-form/DLS IK (positive elbow) on a grid of the target annulus."});
   }
@@ -246,7 +250,7 @@ void Study<N, M>::report() {
     tt.header = {"method", "jumpstart", "asymptotic", "total reward (AUC / steps)", "transfer ratio (return AUC)",
                  "time to threshold (fine-tune steps)", "+ recording steps", "+ recording + target Reach PPO",
                  "speed-up vs scratch (all counted; seeds reaching it)", "speed-up, median of all seeds (never = 0)"};
-    zt.rows.push_back({method_label(Method::random), format_interval(ci(col(random_eval, succ))), "",
+    zt.rows.push_back({label_of(Method::random), format_interval(ci(col(random_eval, succ))), "",
                        format_interval(ci(col(random_eval, retf)), 1), "0 (by definition)",
                        format_interval(ci(col(random_eval, dist))), "", ""});
     auto reference_row = [&](const std::string& label, const std::vector<EvalStats>& v) {
@@ -255,10 +259,10 @@ void Study<N, M>::report() {
     };
     reference_row(concat("source policy on the ", N, "-DoF arm (reference)"), source_eval);
     reference_row(concat("source UNN on the ", N, "-DoF arm (reference for unn)"), unn_source_eval);
-    zt.rows.push_back({method_label(Method::scratch) + concat(" (", task == 0 ? cfg_.reach_steps : cfg_.scratch_push_steps, " steps)"),
+    zt.rows.push_back({label_of(Method::scratch) + concat(" (", task == 0 ? cfg_.reach_steps : cfg_.scratch_push_steps, " steps)"),
                        "", "", "", "1 (by definition)", "", format_interval(scratch_s),
                        format_interval(ci(col(scratch_final, retf)), 1)});
-    tt.rows.push_back({method_label(Method::scratch), "0", fmt(scratch_s.mean), "", "0", detail::fmt_steps(scratch_ttt_ci),
+    tt.rows.push_back({label_of(Method::scratch), "0", fmt(scratch_s.mean), "", "0", detail::fmt_steps(scratch_ttt_ci),
                        "", "", "1", "1"});
 
     std::vector<Series> curves_full, curves_zoom;
@@ -268,19 +272,21 @@ void Study<N, M>::report() {
       const std::vector<double> grid = linear_grid(0, hi, 41);
       return curve_band(cs, grid, 0.95, 2000, 3);
     };
-    curves_full.push_back({method_label(Method::scratch), pal[0],
+    curves_full.push_back({label_of(Method::scratch), pal[0],
                            band_of(scratch_succ, double(task == 0 ? cfg_.reach_steps : cfg_.scratch_push_steps))});
-    curves_zoom.push_back({method_label(Method::scratch), pal[0], band_of(scratch_succ, double(ft_steps))});
+    curves_zoom.push_back({label_of(Method::scratch), pal[0], band_of(scratch_succ, double(ft_steps))});
     bars.push_back({"random", pal[7 % pal.size()], ci(col(random_eval, succ))});
 
     js.key("methods").begin_object();
     int ci_idx = 1;
     double best_learned_norm = -1e300;
     Method best_learned = Method::time;
-    for (Method m : report_methods) {
-      const bool is_learned = std::find(learned_methods.begin(), learned_methods.end(), m) != learned_methods.end();
-      const bool aligned_data = uses_alignment_data(m);
-      const std::vector<EvalStats>& own_source = m == Method::unn ? unn_source_eval : source_eval;
+    for (const MethodSpec& ms : methods_) {
+      if (!ms.reported()) continue;
+      const Method m = ms.id;
+      const bool is_learned = ms.learned();
+      const bool aligned_data = ms.uses_alignment_data();
+      const std::vector<EvalStats>& own_source = ms.mapping == MappingKind::unn ? unn_source_eval : source_eval;
       std::vector<EvalStats> zs, fin;
       std::vector<Curve> cs, cr;
       std::vector<double> jump, asym, auc, ratio, ttt, ttt_rec, ttt_all, speed, norm, kept;
@@ -329,8 +335,8 @@ void Study<N, M>::report() {
         best_learned_norm = norm_ci.mean;
         best_learned = m;
       }
-      js.key(method_name(m)).begin_object();
-      js.field("label", method_label(m));
+      js.key(name_of(m)).begin_object();
+      js.field("label", label_of(m));
       js.field("alignment_target_steps", aligned_data ? record_steps_mean : 0.0);
       auto put = [&](const char* k2, const Interval& iv) {
         js.key(k2);
@@ -367,21 +373,21 @@ void Study<N, M>::report() {
       js.field("speedup_vs_scratch_all_counted_median_all_seeds", speed_median);
       js.field("seeds_reaching_threshold", reached);
       js.end_object();
-      zt.rows.push_back({method_label(m), format_interval(zs_succ), format_interval(kept_ci), format_interval(zs_ret, 1),
+      zt.rows.push_back({label_of(m), format_interval(zs_succ), format_interval(kept_ci), format_interval(zs_ret, 1),
                          format_interval(norm_ci), format_interval(zs_dist), format_interval(fin_succ),
                          format_interval(fin_ret, 1)});
-      tt.rows.push_back({method_label(m), format_interval(jump_ci), format_interval(asym_ci), format_interval(auc_ci),
+      tt.rows.push_back({label_of(m), format_interval(jump_ci), format_interval(asym_ci), format_interval(auc_ci),
                          format_interval(ratio_ci), detail::fmt_steps(ttt_ci) + concat(" ", reached, "/", S, " seeds"),
                          detail::fmt_steps(ttt_rec_ci), detail::fmt_steps(ttt_all_ci), format_interval(speed_ci, 2), fmt(speed_median, 2)});
       const std::string colr = pal[std::size_t(ci_idx++) % pal.size()];
       const auto band = band_of(cs, double(ft_steps));
-      curves_full.push_back({method_label(m) + " (fine-tuned)", colr, band});
-      curves_zoom.push_back({method_label(m) + " (fine-tuned)", colr, band});
-      bars.push_back({method_name(m), colr, zs_succ});
+      curves_full.push_back({label_of(m) + " (fine-tuned)", colr, band});
+      curves_zoom.push_back({label_of(m) + " (fine-tuned)", colr, band});
+      bars.push_back({name_of(m), colr, zs_succ});
     }
     js.end_object();
     bars.push_back({"scratch (final)", pal[0], scratch_s});
-    js.field("best_learned_method", method_name(best_learned));
+    js.field("best_learned_method", name_of(best_learned));
     js.end_object();
     zt.note = "Normalised zero-shot return = (R - R_random) / (R_scratch - R_random), per seed, R_scratch the scratch "
               "baseline's final return. Published anchors: 0.42 (HalfCheetah) and 0.56 (Swimmer), Zhang et al. 2021.";
@@ -439,7 +445,7 @@ void Study<N, M>::report() {
       }
       sec.figures.push_back({concat("The ", M, "-DoF arm pushing the ball under the transferred ", N, "-DoF policy"),
                              "push_transfer.svg", rec.strip_svg(),
-                             concat("Zero-shot, mapping '", method_name(best_learned), "', seed ", cfg_.first_seed,
+                             concat("Zero-shot, mapping '", name_of(best_learned), "', seed ", cfg_.first_seed,
                                     ", evaluation episode 0 (", success ? "success" : "no success", ", ",
                                     rec.frames().size() - 1, " steps); end-effector trace in red.")});
     }

@@ -15,23 +15,29 @@ target_compile_features(armxfer_catch_main PRIVATE cxx_std_20)
 
 # The layers whose tests are built (the gcc preset builds core only).
 set(ARMXFER_TEST_LAYERS "core;kinematics;env;nn;rl;transfer;eval;io" CACHE STRING "test layers to build")
-foreach(layer ${ARMXFER_TEST_LAYERS})
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
-  if(sources)
-    add_executable(test_${layer} ${sources} $<TARGET_OBJECTS:armxfer_catch_main>)
-    target_link_libraries(test_${layer} PRIVATE armxfer_project_options Catch2::Catch2 Threads::Threads)
-    target_compile_definitions(test_${layer} PRIVATE ARMXFER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                               ARMXFER_BINARY_DIR="${PROJECT_BINARY_DIR}")
-    add_dependencies(armxfer_tests test_${layer})
-    # -w NoTests: an entry whose name matches no case fails instead of passing with nothing run.
-    catch_discover_tests(test_${layer} TEST_PREFIX "${layer}/" EXTRA_ARGS -w NoTests PROPERTIES LABELS ${layer})
-    # ... and the entries are exactly the cases the binary lists.
-    add_test(NAME ${layer}/every_case_registered
-             COMMAND "${CMAKE_COMMAND}" "-DEXE=$<TARGET_FILE:test_${layer}>" "-DPREFIX=${layer}/"
-                     "-DCTEST=${CMAKE_CTEST_COMMAND}" "-DBINARY_DIR=${PROJECT_BINARY_DIR}"
-                     -P "${CMAKE_CURRENT_SOURCE_DIR}/catch_case_count.cmake")
-    set_tests_properties(${layer}/every_case_registered PROPERTIES LABELS ${layer} TIMEOUT 60)
+# One Catch2 executable of the tests in tests/LAYER/*.cpp, each case a CTest entry LAYER/<case>.
+function(armxfer_add_layer_tests layer)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/${layer}/*.cpp)
+  if(NOT sources)
+    return()
   endif()
+  add_executable(test_${layer} ${sources} $<TARGET_OBJECTS:armxfer_catch_main>)
+  target_link_libraries(test_${layer} PRIVATE armxfer_project_options Catch2::Catch2 Threads::Threads)
+  target_compile_definitions(test_${layer} PRIVATE ARMXFER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             ARMXFER_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(armxfer_tests test_${layer})
+  # -w NoTests: an entry whose name matches no case fails instead of passing with nothing run.
+  catch_discover_tests(test_${layer} TEST_PREFIX "${layer}/" EXTRA_ARGS -w NoTests PROPERTIES LABELS ${layer})
+  # ... and the entries are exactly the cases the binary lists.
+  add_test(NAME ${layer}/every_case_registered
+           COMMAND "${CMAKE_COMMAND}" "-DEXE=$<TARGET_FILE:test_${layer}>" "-DPREFIX=${layer}/"
+                   "-DCTEST=${CMAKE_CTEST_COMMAND}" "-DBINARY_DIR=${PROJECT_BINARY_DIR}"
+                   -P "${CMAKE_CURRENT_FUNCTION_LIST_DIR}/catch_case_count.cmake")
+  set_tests_properties(${layer}/every_case_registered PROPERTIES LABELS ${layer} TIMEOUT 60)
+endfunction()
+
+foreach(layer ${ARMXFER_TEST_LAYERS})
+  armxfer_add_layer_tests(${layer})
 endforeach()
 
 # Compile-failure tests: armxfer_compile_test(LAYER NAME SOURCE [-DEXPECT=re1@@re2 | -DEXPECT_SUCCESS=1]

@@ -11,3 +11,10 @@ if(TARGET armxfer_cli)
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/cli_render.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/cli-render-test)
   set_tests_properties(apps/render_writes_svg PROPERTIES LABELS apps TIMEOUT 180 SKIP_RETURN_CODE 77)
 endif()
+
+# The study's own C++ tests (tests/apps/*.cpp, the headers of apps/): built with the full test
+# layers only, as the program's pair translation unit they compile is the heaviest of the build.
+if(TARGET armxfer_cli AND "transfer" IN_LIST ARMXFER_TEST_LAYERS)
+  armxfer_add_layer_tests(apps)
+  target_include_directories(test_apps PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+endif()

@@ -1,0 +1,125 @@
+#pragma once
+// The study's configuration, `StudyConfig` (reflected: `--set study.<field>=<value>`).
+#include <armxfer/core/error.hpp>
+#include <armxfer/core/reflect.hpp>
+#include <armxfer/rl/ppo_config.hpp>
+
+#include <boost/hana/adapt_struct.hpp>
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+namespace armxfer::study {
+
+/// The study's configuration (reflected: `--set study.<field>=<value>`).
+struct StudyConfig {
+  int seeds = 5;                                ///< Seeds; every method runs on each.
+  std::uint64_t first_seed = 1;                 ///< Seeds are first_seed, first_seed + 1, ...
+  int workers = 2;                              ///< Stages run in parallel (one thread each).
+  std::int64_t reach_steps = 3'000'000;         ///< PPO on source Reach and on target Reach (the Reach scratch baseline).
+  std::int64_t record_reach_steps = 2'000'000;  ///< PPO on target Reach for the policy that records the aligned episodes, counted in time to threshold (equal to reach_steps: the Reach scratch baseline records). Measured with one fit per mapping (study.mapping_restarts=1): at 2M the kinematic mapping's fine-tuning is at the threshold on 4 of 5 seeds, seeds 1-5 and 6-10 alike, and its median speed-up clears 5x (6.67x, 7.12x; with 4 restarts 4.78x, 7.12x; with the action refinement too, 7.33x, 7.12x); at 3M (the baseline) it is 1.98x and 4.75x, the time and dtw mappings transferring better; at 1M two of five recording policies succeed on 14% and 51% of the episodes and the learned mappings lose (docs/experiments.md, "The recording budget").
+  std::int64_t src_push_steps = 40'000'000;     ///< PPO on source Push (at 16M it succeeds on 0.79 of the episodes, at 40M on 0.93).
+  std::int64_t scratch_push_steps = 32'000'000; ///< PPO from scratch on target Push (the baseline; at 24M two of five seeds were still climbing, at 32M all five are at their plateau).
+  std::int64_t finetune_push_steps = 2'000'000; ///< Fine-tuning on target Push, per method.
+  std::int64_t finetune_reach_steps = 300'000;  ///< Fine-tuning on target Reach, per method.
+  int eval_points = 8;                          ///< Evaluations per learning curve (plus the one at step 0).
+  int eval_episodes = 100;                      ///< Episodes per evaluation.
+  std::uint64_t eval_seed = 12345;              ///< Base seed of every evaluation (same episodes for all methods).
+  int record_episodes = 200;                    ///< Aligned Reach episodes recorded per seed.
+  int mapping_epochs = 40;                      ///< Epochs of each mapping fit.
+  int mapping_restarts = 4;                     ///< mapping.restarts of every learned mapping: 4 fits from their own splits and initialisations, the one whose T_s fits its held-out pairs best kept (at 1, one kinematic fit in five on seeds 1-5 and on 6-10 leaves the Push transfer at 0.62 and 0.36 against 0.85-0.94: docs/experiments.md, "Mapping restarts").
+  double kinematic_weight = 100.0;              ///< w_kinematic of the kinematic variant.
+  int kinematic_samples = 1024;                 ///< mapping.kinematic_samples of the kinematic variant: uniformly drawn joints and actions per batch for its kinematic terms (0 = the aligned pairs only).
+  int refine_iterations = 2;                    ///< Inference-time IK refinement of the kinematic variant.
+  bool refine_action = true;                    ///< mapping.refine_action of the kinematic variant: its T_a corrected to the source action's end-effector displacement at inference (docs/experiments.md, "Action refinement").
+  bool freeze_source = false;                   ///< Fine-tuning keeps the source policy network fixed.
+  double finetune_learning_rate = 1e-4;         ///< Adam step size of fine-tuning (ppo.learning_rate trains from scratch).
+  int finetune_critic_warmup = 3;               ///< Fine-tuning's first iterations train only the fresh critic (ppo.critic_warmup_iterations; 3 x 16384 steps at the default PPO batch).
+  bool finetune_freeze_mapping = true;          ///< Fine-tuning keeps a learned mapping's networks fixed.
+
+  /// A step budget: its key, its value, and whether its stages fine-tune (their PPO iteration is
+  /// the fine-tuning configuration's).
+  struct Budget {
+    const char* key;
+    std::int64_t steps;
+    bool finetune;
+  };
+  [[nodiscard]] std::array<Budget, 6> budgets() const {
+    return {{{"study.reach_steps", reach_steps, false},
+             {"study.record_reach_steps", record_reach_steps, false},
+             {"study.src_push_steps", src_push_steps, false},
+             {"study.scratch_push_steps", scratch_push_steps, false},
+             {"study.finetune_push_steps", finetune_push_steps, true},
+             {"study.finetune_reach_steps", finetune_reach_steps, true}}};
+  }
+
+  /// Whether the Reach scratch baseline is also the policy that records the aligned episodes.
+  [[nodiscard]] bool baseline_records() const noexcept { return record_reach_steps == reach_steps; }
+
+  void validate() const {
+    require(seeds >= 1 && seeds <= 64, "study.seeds", seeds, "must be in [1, 64]");
+    require(workers >= 1 && workers <= 64, "study.workers", workers, "must be in [1, 64]");
+    for (const Budget& b : budgets()) require(b.steps > 0, b.key, b.steps, "must be > 0");
+    require(eval_points >= 1, "study.eval_points", eval_points, "must be >= 1");
+    require(eval_episodes >= 1, "study.eval_episodes", eval_episodes, "must be >= 1");
+    require(record_episodes >= 2, "study.record_episodes", record_episodes, "must be >= 2 (train/validation split)");
+    require(mapping_epochs >= 1, "study.mapping_epochs", mapping_epochs, "must be >= 1");
+    require(mapping_restarts >= 1 && mapping_restarts <= 64, "study.mapping_restarts", mapping_restarts, "must be in [1, 64]");
+    require_non_negative("study.kinematic_weight", kinematic_weight);
+    require(kinematic_samples >= 0 && kinematic_samples <= 65536, "study.kinematic_samples", kinematic_samples,
+            "must be in [0, 65536]");
+    require(refine_iterations >= 0 && refine_iterations <= 100, "study.refine_iterations", refine_iterations,
+            "must be in [0, 100]");
+    require_positive("study.finetune_learning_rate", finetune_learning_rate);
+    require(finetune_critic_warmup >= 0, "study.finetune_critic_warmup", finetune_critic_warmup, "must be >= 0");
+  }
+
+  /// The `--quick` configuration: 2 seeds and small budgets (a smoke run, not a result).
+  static StudyConfig quick() {
+    StudyConfig c;
+    c.seeds = 2;
+    c.reach_steps = 600'000;
+    c.record_reach_steps = 600'000;  // the Reach baseline records
+    c.src_push_steps = 2'000'000;
+    c.scratch_push_steps = 2'000'000;
+    c.finetune_push_steps = 400'000;
+    c.finetune_reach_steps = 200'000;
+    c.eval_points = 4;
+    c.eval_episodes = 50;
+    c.record_episodes = 60;
+    c.mapping_epochs = 15;
+    c.mapping_restarts = 2;
+    c.finetune_critic_warmup = 10;  // 10 x 4096 steps at quick_ppo()'s batch
+    return c;
+  }
+
+  /// The study's PPO settings: the library defaults without the entropy bonus (`ent_coef = 0`),
+  /// the setting every published study table was measured with (README, "Results of the default
+  /// study"; the bonus became the default in session 18, README, "The entropy bonus");
+  /// `--set ppo.ent_coef=0.01` runs the study with the library default.
+  static PPOConfig ppo() {
+    PPOConfig p;
+    p.ent_coef = 0;
+    return p;
+  }
+
+  /// The `--quick` PPO settings: `ppo()` with 64-step rollouts and 4 epochs, a quarter of the
+  /// default batch and two thirds of its update per step, so the smoke run stays within 2 minutes. (The
+  /// defaults, 256 steps and 6 epochs, are the reliable ones: README, "PPO".)
+  static PPOConfig quick_ppo() {
+    PPOConfig p = ppo();
+    p.n_steps = 64;
+    p.epochs = 4;
+    return p;
+  }
+};
+
+}  // namespace armxfer::study
+
+BOOST_HANA_ADAPT_STRUCT(armxfer::study::StudyConfig, seeds, first_seed, workers, reach_steps, record_reach_steps,
+                        src_push_steps,
+                        scratch_push_steps, finetune_push_steps, finetune_reach_steps, eval_points, eval_episodes,
+                        eval_seed, record_episodes, mapping_epochs, mapping_restarts, kinematic_weight, kinematic_samples, refine_iterations, refine_action, freeze_source,
+                        finetune_learning_rate, finetune_critic_warmup, finetune_freeze_mapping);
