@@ -4,6 +4,7 @@ project(armxfer VERSION 0.1.0 DESCRIPTION "Policy transfer between planar robot 
 # ---- The library: header-only, Eigen 3.4 + Boost.Hana -------------------------------------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED CONFIG COMPONENTS headers)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
 
 add_library(armxfer INTERFACE)
 add_library(armxfer::armxfer ALIAS armxfer)
@@ -11,7 +12,7 @@ target_include_directories(armxfer INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(armxfer INTERFACE cxx_std_20)
-target_link_libraries(armxfer INTERFACE Eigen3::Eigen Boost::headers)
+target_link_libraries(armxfer INTERFACE Eigen3::Eigen Boost::headers nlohmann_json::nlohmann_json)
 
 include(cmake/install.cmake)
 
@@ -48,7 +49,6 @@ option(ARMXFER_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
 find_package(Threads REQUIRED)
 if(ARMXFER_BUILD_APPS OR ARMXFER_BUILD_EXAMPLES)
   find_package(CLI11 CONFIG REQUIRED)
-  find_package(nlohmann_json 3 CONFIG REQUIRED)
 endif()
 
 if(ARMXFER_BUILD_APPS)

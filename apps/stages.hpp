@@ -8,6 +8,7 @@
 #include <armxfer/core/error.hpp>
 #include <armxfer/core/reflect.hpp>
 #include <armxfer/io/binary.hpp>
+#include <armxfer/io/json.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -69,9 +70,9 @@ inline void build_stage(const Stage& stage, const std::string& description,
     if (e.path().filename().string().rfind(stale, 0) == 0) fs::remove_all(e.path());
   fs::create_directories(tmp);
   build(tmp);
-  write_file_atomic(tmp / "stage.json",
-                    std::string_view("{\"name\": \"" + stage.name + "\", \"key\": \"" + stage.key + "\", \"description\": " +
-                                     detail::json_quote(description) + "}\n"));
+  JsonWriter marker(2);
+  marker.begin_object().field("name", stage.name).field("key", stage.key).field("description", description).end_object();
+  marker.save(tmp / "stage.json");
   fs::remove_all(stage.dir);  // a stale directory without marker (cannot normally happen)
   fs::rename(tmp, stage.dir);
 }

@@ -84,7 +84,7 @@ void Study<N, M>::report() {
       std::vector<double> xs;
       for (int k = 0; k < S; ++k) {
         const JsonValue v = parse_json(read_text_file(seeds_[std::size_t(k)].maps.at(m) / "mapping.json"));
-        const JsonValue* f = v.find(key);
+        const auto f = v.find(key);
         xs.push_back(f && f->is_number() ? f->as_double() : NAN);
       }
       const Interval iv = ci(xs);
@@ -113,8 +113,8 @@ void Study<N, M>::report() {
     for (const char* term : {"latent", "action", "total"}) {
       std::vector<double> before, after;
       for (const JsonValue& v : aligns) {
-        const JsonValue* b = v.at("initial_validation").find(term);
-        const JsonValue* a = v.at("validation").find(term);
+        const auto b = v.at("initial_validation").find(term);
+        const auto a = v.at("validation").find(term);
         before.push_back(b && b->is_number() ? b->as_double() : NAN);
         after.push_back(a && a->is_number() ? a->as_double() : NAN);
       }

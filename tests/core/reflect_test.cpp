@@ -1,5 +1,5 @@
-// Tests for armxfer/core/reflect.hpp: field iteration, strict parsing, overrides, key/value and
-// JSON forms, equality.
+// Tests for armxfer/core/reflect.hpp: field iteration, strict parsing, overrides, the key/value
+// form, equality (the JSON form: tests/io/json_test.cpp).
 #include <armxfer/core/reflect.hpp>
 
 #include <catch2/catch.hpp>
@@ -322,17 +322,3 @@ TEST_CASE("reflect: fields_equal notices a difference in any field", "[reflect]"
   CHECK(fields_equal(n1, n2));
 }
 
-TEST_CASE("reflect: to_json is compact and escapes strings", "[reflect]") {
-  TestParams p;
-  CHECK(armxfer::to_json(p) ==
-        R"({"eps":0.05,"gamma":0.99,"steps":200,"offset":-5,"seed":42,"flag":false,"name":"reach","mode":"fast",)"
-        R"("level":1,"links":[0.5,0.5],"inner":{"lr":3e-04,"epochs":10}})");
-  p.name = "a\"b\\c\nd\te\x01";
-  p.gamma = std::numeric_limits<double>::infinity();
-  p.inner.lr = std::numeric_limits<double>::quiet_NaN();
-  const std::string json = armxfer::to_json(p);
-  CHECK_THAT(json, Contains(R"("name":"a\"b\\c\nd\te\u0001")"));
-  CHECK_THAT(json, Contains(R"("gamma":null)"));
-  CHECK_THAT(json, Contains(R"("lr":null)"));
-  CHECK(armxfer::to_json(reflect_test::Defined{1, 2.5}) == R"({"a":1,"b":2.5})");
-}

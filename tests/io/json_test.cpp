@@ -82,7 +82,8 @@ TEST_CASE("json: compact writer output", "[json]") {
   CHECK(w.str() ==
         R"({"int":-3,"u64":18446744073709551615,"i64":-9223372036854775808,"float":0.1,"double":0.1,)"
         R"("third":0.3333333333333333,"big":1e+300,"nan":null,"inf":null,"yes":true,"none":null,"text":"x",)"
-        R"("opt":null,"opt2":5,"list":[1,2.5],"empty":[],"nested":[{},[]],"vec":[1,2,3],"mat":[[1,2],[3,4]]})");
+        R"("opt":null,"opt2":5,"list":[1.0,2.5],"empty":[],"nested":[{},[]],"vec":[1.0,2.0,3.0],)"
+        R"("mat":[[1.0,2.0],[3.0,4.0]]})");
 }
 
 TEST_CASE("json: strings are escaped", "[json]") {
@@ -148,53 +149,56 @@ TEST_CASE("json: parser reads every value type", "[json]") {
   CHECK(v.at("i").as_double() == -12.0);
   CHECK(v.at("i").as_integer<int>() == -12);
   CHECK(v.at("x").as_double() == 2.5e-3);
-  CHECK(v.at("x").number_text() == "2.5e-3");
+  CHECK(v.at("x").number_text() == "0.0025");
   CHECK(v.at("big").as_integer<std::uint64_t>() == std::numeric_limits<std::uint64_t>::max());
   CHECK(v.at("s").as_string() == "a\"b\\c/d\n\xC3\xA9\xF0\x9F\x98\x80");
   CHECK(v.at("a").size() == 3);
   CHECK(v.at("a").at(1).at(0).as_double() == 2.0);
   CHECK(v.at("a").at(1).at(1).is_object());
   CHECK(v.at("o").at("k").as_string() == "v");
-  CHECK(v.find("missing") == nullptr);
+  CHECK_FALSE(v.find("missing").has_value());
   CHECK_THAT(format_error_of([&] { (void)v.at("missing"); }), Contains("missing key \"missing\""));
   CHECK_THAT(format_error_of([&] { (void)v.at("s").as_double(); }), Contains("expected number, got string"));
-  CHECK_THAT(format_error_of([&] { (void)v.at("x").as_integer<int>(); }), Contains("2.5e-3 is not an integer"));
+  CHECK_THAT(format_error_of([&] { (void)v.at("x").as_integer<int>(); }), Contains("0.0025 is not an integer"));
   CHECK_THAT(format_error_of([&] { (void)v.at("i").as_integer<unsigned>(); }), Contains("-12 is not an integer"));
   CHECK(armxfer::parse_json("1e-400").as_double() == 0.0);
 }
 
-TEST_CASE("json: parser refusals give line and column", "[json]") {
+TEST_CASE("json: parser refusals name the document, line and column", "[json]") {
   struct Case {
     const char* text;
     const char* why;
   };
   const std::vector<Case> cases = {
-      {"{\"a\": 1,}", "1:9: expected a string key"},
-      {"[1, 2,]", "1:7: unexpected character ']'"},
-      {"{\"a\": 1}\n// comment", "2:1: unexpected text after the JSON value"},
-      {"{'a': 1}", "1:2: expected a string key"},
-      {"01", "1:2: unexpected text after the JSON value"},
-      {"[1.]", "expected a digit after '.'"},
-      {"-", "expected a digit"},
-      {"1e", "expected a digit in the exponent"},
-      {"1e999", "out of range"},
-      {"\"abc", "unterminated string"},
+      {"{\"a\": 1,}", "line 1, column 9: syntax error while parsing object key"},
+      {"[1, 2,]", "line 1, column 7: syntax error while parsing value - unexpected ']'"},
+      {"{\"a\": 1}\n// comment", "line 2, column 1"},
+      {"{'a': 1}", "line 1, column 2: syntax error while parsing object key"},
+      {"01", "line 1, column 2"},
+      {"[1.]", "expected digit after '.'"},
+      {"-", "expected digit after '-'"},
+      {"1e", "after exponent"},
+      {"1e999", "number overflow"},
+      {"\"abc", "missing closing quote"},
       {"\"a\tb\"", "control character"},
-      {"\"\\x\"", "invalid escape"},
-      {"\"\\ud800\"", "high surrogate"},
-      {"\"\\udc00\"", "lone low surrogate"},
-      {"\"\\u12g4\"", "invalid hex digit"},
-      {"{\"a\": 1, \"a\": 2}", "1:10: duplicate key \"a\""},
+      {"\"\\x\"", "forbidden character after backslash"},
+      {"\"\\ud800\"", "must be followed by U+DC00..U+DFFF"},
+      {"\"\\udc00\"", "must follow U+D800..U+DBFF"},
+      {"\"\\u12g4\"", "must be followed by 4 hex digits"},
+      {"{\"a\": 1, \"a\": 2}", "duplicate key \"a\""},
       {"tru", "invalid literal"},
       {"", "unexpected end of input"},
       {"{\"a\" 1}", "expected ':'"},
       {"[1 2]", "expected ']'"},
+      {"[\"\xff\"]", "ill-formed UTF-8"},
   };
   for (const auto& c : cases) {
     CAPTURE(c.text);
     CHECK_THAT(format_error_of([&] { (void)armxfer::parse_json(c.text, "cfg.json"); }),
                Contains("cfg.json:") && Contains(c.why));
   }
+  // A key may repeat in different objects.
+  CHECK(armxfer::parse_json(R"({"a": {"b": 1}, "b": {"b": 2}})").at("b").at("b").as_integer<int>() == 2);
   const std::string deep(1000, '[');
   CHECK_THAT(format_error_of([&] { (void)armxfer::parse_json(deep); }), Contains("nesting deeper than 512"));
 }
@@ -208,8 +212,10 @@ TEST_CASE("json: write, parse, write again gives the same text", "[json]") {
   CHECK(w.str() == text);
   CHECK(armxfer::parse_json(w.str()) == v);
   CHECK_FALSE(armxfer::parse_json(R"({"a":1})") == armxfer::parse_json(R"({"a":2})"));
-  CHECK(JsonValue(2.5) == armxfer::parse_json("2.5"));
-  CHECK(JsonValue(std::numeric_limits<double>::quiet_NaN()).is_null());
+  CHECK(JsonValue(armxfer::Json(2.5)) == armxfer::parse_json("2.5"));
+  JsonWriter nan;
+  nan.value(std::numeric_limits<double>::quiet_NaN());
+  CHECK(armxfer::parse_json(nan.str()).is_null());
 }
 
 TEST_CASE("json: reflected structs to and from JSON", "[json]") {
@@ -219,7 +225,7 @@ TEST_CASE("json: reflected structs to and from JSON", "[json]") {
   CHECK(w.str() == armxfer::to_json(c));
   CHECK(w.str() ==
         R"({"eps":0.05,"steps":200,"seed":42,"verbose":false,"name":"reach","links":[0.5,0.5],)"
-        R"("adam":{"lr":3e-04,"beta1":0.9}})");
+        R"("adam":{"lr":0.0003,"beta1":0.9}})");
 
   json_test::Config d;
   d.eps = 0.1f + 0.2f;
@@ -244,6 +250,30 @@ TEST_CASE("json: reflected structs to and from JSON", "[json]") {
   CHECK(partial.eps == 0.05f);
 }
 
+TEST_CASE("json: to_json is compact and escapes strings", "[json]") {
+  json_test::Config c;
+  c.name = "a\"b\\c\nd\te\x01";
+  c.adam.lr = std::numeric_limits<double>::infinity();
+  const std::string json = armxfer::to_json(c);
+  CHECK_THAT(json, Contains(R"("name":"a\"b\\c\nd\te\u0001")"));
+  CHECK_THAT(json, Contains(R"("lr":null)"));
+  CHECK(json.find(' ') == std::string::npos);
+}
+
+TEST_CASE("json: documents of the earlier hand-written writer still load", "[json]") {
+  // Its text exactly: shortest to_chars numbers (`3e-04`, `1e+300`, integral doubles without a
+  // point), ", " and ": " in the indented form.
+  json_test::Config c;
+  armxfer::from_json(R"({"eps":0.05,"steps":200,"seed":42,"verbose":false,"name":"reach","links":[0.5,0.5],)"
+                     R"("adam":{"lr":3e-04,"beta1":0.9}})",
+                     c);
+  CHECK(armxfer::fields_equal(c, json_test::Config{}));
+  const JsonValue v = armxfer::parse_json("{\n  \"episodes\": 50,\n  \"success_rate\": 0.58,\n  \"steps\": [1, 2.5, 1e+300]\n}");
+  CHECK(v.at("episodes").as_integer<int>() == 50);
+  CHECK(v.at("success_rate").as_double() == 0.58);
+  CHECK(v.at("steps").at(2).as_double() == 1e300);
+}
+
 TEST_CASE("json: from_json errors name the key", "[json]") {
   json_test::Config c;
   CHECK_THAT(invalid_argument_of([&] { armxfer::from_json(R"({"bogus": 1})", c); }),
@@ -263,7 +293,7 @@ TEST_CASE("json: from_json errors name the key", "[json]") {
   CHECK_THAT(invalid_argument_of([&] { armxfer::from_json(R"({"links": [1, "x"]})", c); }),
              Contains("links[1] = \"x\""));
   CHECK_THAT(invalid_argument_of([&] { armxfer::from_json(R"({"eps": 1e60})", c); }),
-             Contains("eps = \"1e60\"") && Contains("out of range"));
+             Contains("eps = \"1e+60\"") && Contains("out of range"));
   CHECK_THAT(invalid_argument_of([&] { armxfer::from_json(R"({"adam": 1})", c); }),
              Contains("adam: expected an object, got number"));
   CHECK_THAT(invalid_argument_of([&] { armxfer::from_json("[1]", c); }), Contains("expected an object, got array"));

@@ -1,6 +1,7 @@
 #include "transfer_test_support.hpp"
 
 #include <armxfer/core/reflect.hpp>
+#include <armxfer/io/json.hpp>
 #include <armxfer/env/scripted.hpp>
 #include <armxfer/transfer/transfer.hpp>
 

@@ -158,47 +158,6 @@ std::string format_scalar(const T& value) {
   }
 }
 
-/// `text` as a quoted JSON string, with `"`, `\` and control characters escaped.
-inline std::string json_quote(std::string_view text) {
-  std::string out;
-  out.reserve(text.size() + 2);
-  out += '"';
-  for (const char c : text) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          constexpr char hex[] = "0123456789abcdef";
-          out += "\\u00";
-          out += hex[(static_cast<unsigned char>(c) >> 4) & 0xF];
-          out += hex[static_cast<unsigned char>(c) & 0xF];
-        } else {
-          out += c;
-        }
-    }
-  }
-  out += '"';
-  return out;
-}
-
-/// JSON form of a scalar field: numbers (non-finite as `null`), booleans, strings, enum names.
-template <class T>
-  requires ScalarField<T>
-std::string json_scalar(const T& value) {
-  if constexpr (std::same_as<T, std::string> || NamedEnum<T>) {
-    return json_quote(format_scalar(value));
-  } else if constexpr (std::is_floating_point_v<T>) {
-    return std::isfinite(value) ? format_number(value) : std::string("null");
-  } else {
-    return format_scalar(value);
-  }
-}
 
 /// Text form of any non-struct field: a scalar, or an array as comma-separated scalars.
 template <class T>

@@ -7,7 +7,7 @@
 /// `BOOST_HANA_ADAPT_STRUCT(armxfer::SomeParams, field1, field2, ...)` at global scope. One generic
 /// piece of code then reads and writes every such struct by field name:
 ///
-/// | field type | text form (`to_key_values`, `set_field`) | JSON form (`to_json`) |
+/// | field type | text form (`to_key_values`, `set_field`) | JSON form (`to_json`, `io/json.hpp`) |
 /// | --- | --- | --- |
 /// | `float`, `double` | shortest round-trip decimal (`std::to_chars`), `inf`, `nan` | number; non-finite as `null` |
 /// | any integer type | decimal | number |
@@ -144,35 +144,6 @@ void set_field_shown(T& obj, std::string_view name, std::string_view text, std::
   }
 }
 
-/// Recursive worker of `to_json`.
-template <class T>
-  requires Reflected<T>
-void append_json(const T& obj, std::string& out) {
-  out += '{';
-  bool first = true;
-  for_each_field(obj, [&](std::string_view name, const auto& value) {
-    using V = std::remove_cvref_t<decltype(value)>;
-    static_assert(SupportedField<V>, "armxfer reflect: unsupported field type in a reflected struct");
-    if (!first) out += ',';
-    first = false;
-    out += json_quote(name);
-    out += ':';
-    if constexpr (Reflected<V>) {
-      append_json(value, out);
-    } else if constexpr (ArrayField<V>) {
-      out += '[';
-      for (std::size_t i = 0; i < value.size(); ++i) {
-        if (i) out += ',';
-        out += json_scalar(value[i]);
-      }
-      out += ']';
-    } else {
-      out += json_scalar(value);
-    }
-  });
-  out += '}';
-}
-
 /// Equality of two field values; NaN equals NaN.
 template <class V>
 bool field_value_equal(const V& a, const V& b) {
@@ -291,16 +262,6 @@ T from_key_values(const KeyValues& kvs) {
   T obj{};
   from_key_values(obj, kvs);
   return obj;
-}
-
-/// The struct as one compact JSON object (`{"eps":0.05,"name":"x"}`), nested structs as objects.
-/// Floating-point values use the shortest round-trip form; NaN and infinities become `null`.
-template <class T>
-  requires Reflected<T>
-std::string to_json(const T& obj) {
-  std::string out;
-  detail::append_json(obj, out);
-  return out;
 }
 
 /// True when every field of `a` equals the same field of `b` (recursively; NaN equals NaN).
