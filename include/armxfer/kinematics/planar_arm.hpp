@@ -241,7 +241,7 @@ class PlanarArm {
     if (phi_free) {
       Eigen::Matrix<Scalar, N, 2> B = Eigen::Matrix<Scalar, N, 2>::Zero();
       B(0, 0) = 1;
-      B.col(1).tail(N - 1).setConstant(elbow == Elbow::positive ? Scalar(1) : Scalar(-1));
+      for (int i = 1; i < N; ++i) B(i, 1) = elbow == Elbow::positive ? Scalar(1) : Scalar(-1);
       const Eigen::Matrix<Scalar, 2, 2> JB = jacobian(q0) * B;
       if (std::abs(JB.determinant()) > std::numeric_limits<Scalar>::min()) G = B * JB.inverse();
     } else {
