@@ -4,7 +4,7 @@ SHELL := /bin/bash
 JOBS ?= 2
 STUDY_ARGS ?=
 
-.PHONY: all bootstrap build study study-quick demo test test-release test-sanitize test-gcc bench docs clean
+.PHONY: all bootstrap build study study-quick demo test test-release test-sanitize test-gcc fuzz-smoke fuzz bench docs clean
 
 all: build
 
@@ -32,8 +32,9 @@ demo: build
 	./build/release/examples/demo --out results/demo
 
 # Builds and runs every test: Release (clang++-14), then every layer under ASan + UBSan, then the
-# umbrella header, the core tests and the examples built with g++. Each step prints its time.
-test: test-release test-sanitize test-gcc
+# umbrella header, the core tests and the examples built with g++, then each fuzz target for 20 s.
+# Each step prints its time.
+test: test-release test-sanitize test-gcc fuzz-smoke
 
 # $(call timed,NAME,COMMANDS): runs COMMANDS (shown), then prints how long they took.
 timed = @SECONDS=0; set -x; $(2); rc=$$?; set +x; echo "make $(1): $$SECONDS s"; exit $$rc
@@ -46,6 +47,17 @@ test-sanitize: bootstrap
 
 test-gcc: bootstrap
 	$(call timed,test-gcc,cmake --preset gcc && cmake --build --preset gcc -j $(JOBS) && ctest --preset gcc)
+
+# Every libFuzzer target (tests/fuzz/) for 20 s on its seed corpus, under ASan + UBSan.
+fuzz-smoke: bootstrap
+	$(call timed,fuzz-smoke,cmake --preset fuzz && cmake --build --preset fuzz -j $(JOBS) --target armxfer_fuzzers && ./scripts/fuzz.sh --seconds 20)
+
+# The same for FUZZ_SECONDS (default 600) each, FUZZ_JOBS targets at a time.
+FUZZ_SECONDS ?= 600
+FUZZ_JOBS ?= 1
+fuzz: bootstrap
+	cmake --preset fuzz && cmake --build --preset fuzz -j $(JOBS) --target armxfer_fuzzers
+	./scripts/fuzz.sh --seconds $(FUZZ_SECONDS) --jobs $(FUZZ_JOBS)
 
 bench: build
 	mkdir -p results/bench
