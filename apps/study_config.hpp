@@ -97,7 +97,7 @@ struct StudyConfig {
 
   /// The study's PPO settings: the library defaults without the entropy bonus (`ent_coef = 0`),
   /// the setting every published study table was measured with (README, "Results of the default
-  /// study"; the bonus became the default in session 18, README, "The entropy bonus");
+  /// study"; the bonus became the library default later, README, "The entropy bonus");
   /// `--set ppo.ent_coef=0.01` runs the study with the library default.
   static PPOConfig ppo() {
     PPOConfig p;
