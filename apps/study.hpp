@@ -44,6 +44,10 @@ inline constexpr int action_refinement_revision = 3;
 /// analytic): 1 = central differences with step 1e-2, 2 = the mapping's Jacobian
 /// (`DifferentiableArmMapping`).
 inline constexpr int fixed_mapping_gradient_revision = 2;
+/// The revision of the checkpoint layout the stages write and read, in every stage key: 1 = one
+/// environment state for every task, 2 = each task's own state (`Task<Tag>::State`), named in the
+/// shape tag.
+inline constexpr int checkpoint_revision = 2;
 
 /// The `--set` keys whose values the study decides itself, per stage or per method, with what to
 /// set instead: an override of one would be overwritten without a word, so it is refused.
@@ -254,12 +258,13 @@ class Study {
     Stage reach_rec;  // the target Reach policy that records: reach_dst when the budgets are equal
     Stage unn_reach_src, unn_push_src, unn_align;  // the UNN baseline (study_unn.hpp)
     std::map<Method, Stage> maps;                       // learned methods
-    std::map<std::pair<int, Method>, Stage> transfers;  // (task 0 reach / 1 push, method)
+    std::map<std::pair<StudyTask, Method>, Stage> transfers;  // (task, method)
   };
 
   Stage stage(const std::string& name, const std::string& text) {
     const std::string description = concat("armxfer ", library_version, " dense_kernel_revision=",
-                                           dense_kernel_revision, " N=", N, " M=", M, "\n", text);
+                                           dense_kernel_revision, " checkpoint_revision=", checkpoint_revision,
+                                           " N=", N, " M=", M, "\n", text);
     Stage st = make_stage(stages_, name, description);
     descriptions_[st.dir.string()] = description;
     return st;
@@ -314,16 +319,16 @@ class Study {
       }
       ss.push_src = stage(seed_name("push-src", s), ppo_text(cfg_.src_push_steps, std::uint64_t(s)));
       ss.push_scratch = stage(seed_name("push-scratch", s), ppo_text(cfg_.scratch_push_steps, std::uint64_t(s)));
-      for (int task = 0; task < 2; ++task)
+      for (const StudyTask task : study_tasks)
         for (const MethodSpec& ms : methods_) {
           if (!ms.transfers()) continue;
           const Method m = ms.id;
-          const Stage& pol = task == 0 ? ss.reach_src : ss.push_src;
+          const Stage& pol = task == StudyTask::reach ? ss.reach_src : ss.push_src;
           const bool learned = ms.learned();
           const std::string mk = learned ? ss.maps[m].key : std::string(ms.name);
-          const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
+          const std::int64_t steps = cfg_.finetune_steps(task);
           ss.transfers[{task, m}] =
-              stage(seed_name(concat("xfer-", task == 0 ? "reach" : "push", "-", ms.name).c_str(), s),
+              stage(seed_name(concat("xfer-", task_name(task), "-", ms.name).c_str(), s),
                     concat(ppo_text(steps, derive_seed(std::uint64_t(s), 500 + std::uint64_t(m)), true), "\nfreeze=",
                            cfg_.freeze_source,
                            // A fixed mapping (naive, analytic) has no networks to freeze.
@@ -339,12 +344,13 @@ class Study {
                                      ppo_text(unn_ppo_config(cfg_.src_push_steps, seed)), "\nbases=", ss.unn_reach_src.key));
       ss.unn_align = stage(seed_name("unn-align", s), concat(to_text(unn_align_config(seed), "unn_align"), "\nsource=",
                                                              ss.unn_reach_src.key, " record=", ss.record.key));
-      for (int task = 0; task < 2; ++task) {
-        const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
+      for (const StudyTask task : study_tasks) {
+        const std::int64_t steps = cfg_.finetune_steps(task);
         ss.transfers[{task, Method::unn}] = stage(
-            seed_name(concat("xfer-", task == 0 ? "reach" : "push", "-unn").c_str(), s),
+            seed_name(concat("xfer-", task_name(task), "-unn").c_str(), s),
             concat(ppo_text(unn_ppo_config(steps, derive_seed(seed, 500 + std::uint64_t(Method::unn)), true)),
-                   "\nfrozen=task_module\naligned=", ss.unn_align.key, task == 1 ? " push=" + ss.unn_push_src.key : ""));
+                   "\nfrozen=task_module\naligned=", ss.unn_align.key,
+                   task == StudyTask::push ? " push=" + ss.unn_push_src.key : ""));
       }
       seeds_.push_back(ss);
     }
@@ -407,25 +413,25 @@ class Study {
         unn_stage(ss.unn_align, unn_job(unn_ppo_config(cfg_.finetune_reach_steps, seed), ss, seed, prog),
                   [](const UnnStageJob& j) { unn_align_stage<N, M>(j); });
       });
-      for (int task = 0; task < 2; ++task) {
-        const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
+      for (const StudyTask task : study_tasks) {
+        const std::int64_t steps = cfg_.finetune_steps(task);
         std::vector<std::size_t> deps{ua};
-        if (task == 1) deps.push_back(unn_push_idx[std::size_t(k)]);
+        if (task == StudyTask::push) deps.push_back(unn_push_idx[std::size_t(k)]);
         add(ss.transfers.at({task, Method::unn}), deps, steps, [this, &ss, task, steps, seed, &prog] {
           const PPOConfig c = unn_ppo_config(steps, derive_seed(seed, 500 + std::uint64_t(Method::unn)), true);
           unn_stage(ss.transfers.at({task, Method::unn}), unn_job(c, ss, seed, prog),
                     [task](const UnnStageJob& j) { unn_transfer_stage<N, M>(j, task); });
         });
       }
-      for (int task = 0; task < 2; ++task)
+      for (const StudyTask task : study_tasks)
         for (const MethodSpec& ms : methods_) {
           if (!ms.transfers()) continue;
           const Method m = ms.id;
-          std::vector<std::size_t> deps{task == 0 ? rs : push_src_idx[std::size_t(k)]};
+          std::vector<std::size_t> deps{task == StudyTask::reach ? rs : push_src_idx[std::size_t(k)]};
           if (map_idx.count(m)) deps.push_back(map_idx[m]);
-          const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
+          const std::int64_t steps = cfg_.finetune_steps(task);
           add(ss.transfers.at({task, m}), deps, steps, [this, &ss, task, m, seed, &prog] {
-            if (task == 0) transfer_stage<Task<Reach>>(ss, ss.reach_src, m, seed, prog);
+            if (task == StudyTask::reach) transfer_stage<Task<Reach>>(ss, ss.reach_src, m, seed, prog);
             else transfer_stage<Task<Push>>(ss, ss.push_src, m, seed, prog);
           });
         }
@@ -572,11 +578,11 @@ class Study {
 
   template <class TaskT>
   void transfer_stage(const SeedStages& ss, const Stage& policy_stage, Method m, std::uint64_t seed, Progress& prog) {
-    const int task = std::is_same_v<TaskT, Task<Reach>> ? 0 : 1;
+    const StudyTask task = std::is_same_v<TaskT, Task<Reach>> ? StudyTask::reach : StudyTask::push;
     const Stage& st = ss.transfers.at({task, m});
     build_stage(st, describe(st), [&](const std::filesystem::path& dir) {
       const auto policy = load_policy<Src<TaskT>>(policy_stage);
-      const std::int64_t steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
+      const std::int64_t steps = cfg_.finetune_steps(task);
       const std::uint64_t ft_seed = derive_seed(seed, 500 + std::uint64_t(m));
       switch (spec(m).mapping) {
         case MappingKind::naive: zero_shot_and_finetune<TaskT>(dir, policy, Naive{}, steps, ft_seed, prog); break;

@@ -13,6 +13,13 @@
 
 namespace armxfer::study {
 
+/// The target tasks the study transfers to, each with its own stages and report section.
+enum class StudyTask : int { reach, push };
+/// Every study task, in stage order.
+inline constexpr std::array<StudyTask, 2> study_tasks{StudyTask::reach, StudyTask::push};
+/// The task's name, as in stage names and files (`Task<Tag>::name`).
+constexpr std::string_view task_name(StudyTask t) noexcept { return t == StudyTask::reach ? "reach" : "push"; }
+
 /// The study's configuration (reflected: `--set study.<field>=<value>`).
 struct StudyConfig {
   int seeds = 5;                                ///< Seeds; every method runs on each.
@@ -113,6 +120,15 @@ struct StudyConfig {
     p.n_steps = 64;
     p.epochs = 4;
     return p;
+  }
+
+  /// Fine-tuning budget (target env steps) of each transfer method on task `t`.
+  [[nodiscard]] std::int64_t finetune_steps(StudyTask t) const noexcept {
+    return t == StudyTask::reach ? finetune_reach_steps : finetune_push_steps;
+  }
+  /// Budget of the scratch baseline on task `t` (Reach's is the target Reach policy's).
+  [[nodiscard]] std::int64_t scratch_steps(StudyTask t) const noexcept {
+    return t == StudyTask::reach ? reach_steps : scratch_push_steps;
   }
 };
 

@@ -169,23 +169,24 @@ void Study<N, M>::report() {
   // Per task.
   js.key("tasks").begin_object();
   std::vector<ReportSection> task_secs;
-  for (int task = 1; task >= 0; --task) {
-    const std::string tname = task == 0 ? "reach" : "push";
-    const std::int64_t ft_steps = task == 0 ? cfg_.finetune_reach_steps : cfg_.finetune_push_steps;
+  for (const StudyTask task : {StudyTask::push, StudyTask::reach}) {  // the report's transfer task first
+    const bool reach = task == StudyTask::reach;
+    const std::string tname(task_name(task));
+    const std::int64_t ft_steps = cfg_.finetune_steps(task);
     // Scratch and random.
     std::vector<Curve> scratch_succ, scratch_ret;
     std::vector<EvalStats> scratch_final, random_eval, source_eval, unn_source_eval;
     for (int k = 0; k < S; ++k) {
       const SeedStages& ss = seeds_[std::size_t(k)];
-      const Stage& st = task == 0 ? ss.reach_dst : ss.push_scratch;
+      const Stage& st = reach ? ss.reach_dst : ss.push_scratch;
       scratch_succ.push_back(load_curve(st / "curve.csv", "eval/success_rate"));
       scratch_ret.push_back(load_curve(st / "curve.csv", "eval/mean_return"));
       scratch_final.push_back(read_eval(st / "eval.json"));
-      source_eval.push_back(read_eval((task == 0 ? ss.reach_src : ss.push_src) / "eval.json"));
-      unn_source_eval.push_back(read_eval((task == 0 ? ss.unn_reach_src : ss.unn_push_src) / "eval.json"));
+      source_eval.push_back(read_eval((reach ? ss.reach_src : ss.push_src) / "eval.json"));
+      unn_source_eval.push_back(read_eval((reach ? ss.unn_reach_src : ss.unn_push_src) / "eval.json"));
       RandomPolicy<Env<DstArm, Task<Reach>>> rr{Rng(derive_seed(cfg_.first_seed + std::uint64_t(k), 999))};
       RandomPolicy<Env<DstArm, Task<Push>>> rp{Rng(derive_seed(cfg_.first_seed + std::uint64_t(k), 999))};
-      random_eval.push_back(task == 0 ? evaluate(rr, Env<DstArm, Task<Reach>>(), cfg_.eval_episodes, cfg_.eval_seed)
+      random_eval.push_back(reach ? evaluate(rr, Env<DstArm, Task<Reach>>(), cfg_.eval_episodes, cfg_.eval_seed)
                                       : evaluate(rp, Env<DstArm, Task<Push>>(), cfg_.eval_episodes, cfg_.eval_seed));
     }
     auto col = [](const std::vector<EvalStats>& v, auto f) {
@@ -220,7 +221,7 @@ void Study<N, M>::report() {
     detail::write_interval(js, scratch_ttt_ci);
     js.key("last_eval_gain");
     detail::write_interval(js, plateau);
-    js.field("steps", double(task == 0 ? cfg_.reach_steps : cfg_.scratch_push_steps));
+    js.field("steps", double(cfg_.scratch_steps(task)));
     js.end_object();
     auto put_stats = [&](const char* key, const std::vector<EvalStats>& v, bool with_distance) {
       js.key(key).begin_object();
@@ -239,7 +240,7 @@ void Study<N, M>::report() {
     put_stats("random", random_eval, true);
 
     ReportSection sec;
-    sec.heading = task == 0 ? "Target Reach" : "Target Push (the report's transfer task)";
+    sec.heading = reach ? "Target Reach" : "Target Push (the report's transfer task)";
     Table zt;
     zt.title = concat("Target ", tname, ": zero-shot and after fine-tuning (", ft_steps, " target steps)");
     zt.header = {"method", "zero-shot success", "of the source's success", "zero-shot return", "normalised zero-shot return", "zero-shot final dist",
@@ -259,7 +260,7 @@ void Study<N, M>::report() {
     };
     reference_row(concat("source policy on the ", N, "-DoF arm (reference)"), source_eval);
     reference_row(concat("source UNN on the ", N, "-DoF arm (reference for unn)"), unn_source_eval);
-    zt.rows.push_back({label_of(Method::scratch) + concat(" (", task == 0 ? cfg_.reach_steps : cfg_.scratch_push_steps, " steps)"),
+    zt.rows.push_back({label_of(Method::scratch) + concat(" (", cfg_.scratch_steps(task), " steps)"),
                        "", "", "", "1 (by definition)", "", format_interval(scratch_s),
                        format_interval(ci(col(scratch_final, retf)), 1)});
     tt.rows.push_back({label_of(Method::scratch), "0", fmt(scratch_s.mean), "", "0", detail::fmt_steps(scratch_ttt_ci),
@@ -273,7 +274,7 @@ void Study<N, M>::report() {
       return curve_band(cs, grid, 0.95, 2000, 3);
     };
     curves_full.push_back({label_of(Method::scratch), pal[0],
-                           band_of(scratch_succ, double(task == 0 ? cfg_.reach_steps : cfg_.scratch_push_steps))});
+                           band_of(scratch_succ, double(cfg_.scratch_steps(task)))});
     curves_zoom.push_back({label_of(Method::scratch), pal[0], band_of(scratch_succ, double(ft_steps))});
     bars.push_back({"random", pal[7 % pal.size()], ci(col(random_eval, succ))});
 
@@ -424,7 +425,7 @@ void Study<N, M>::report() {
     bo.y_max = 1;
     sec.figures.push_back({concat("Zero-shot success, ", tname), concat("zeroshot_", tname, ".svg"), bar_chart_svg(bars, bo),
                            "Zero-shot success of each method; scratch's final success for reference."});
-    if (task == 1) {
+    if (!reach) {
       // The target arm pushing the ball under the best learned transfer (seed first_seed, episode 0).
       const auto policy = load_policy<Src<Task<Push>>>(seeds_[0].push_src);
       const Learned map = Learned::load(seeds_[0].maps.at(best_learned) / "mapping.bin");

@@ -15,6 +15,8 @@
 // UNN policies see raw observations (no running normaliser): the shared task module must see its
 // task block scaled the same on every arm and in every task, and every observation entry is
 // O(1) by construction (q / pi, positions / reach, distances / reach).
+#include "study_config.hpp"
+
 #include <armxfer/rl/ppo.hpp>
 #include <armxfer/rl/train.hpp>
 #include <armxfer/transfer/unn.hpp>
@@ -48,9 +50,9 @@ void unn_source_push_stage(const UnnStageJob& job);
 /// Stage 3: LS-UNN alignment of a fresh target encoder and decoder; writes policy.bin, align.json.
 template <int N, int M>
 void unn_align_stage(const UnnStageJob& job);
-/// Stage 4 (task 0 Reach, 1 Push): zero-shot evaluation and PPO on the target; writes
+/// Stage 4 (per target task): zero-shot evaluation and PPO on the target; writes
 /// zeroshot.json, curve.csv, eval.json.
 template <int N, int M>
-void unn_transfer_stage(const UnnStageJob& job, int task);
+void unn_transfer_stage(const UnnStageJob& job, StudyTask task);
 
 }  // namespace armxfer::study

@@ -94,10 +94,10 @@ void unn_align_stage(const UnnStageJob& job) {
 }
 
 template <int N, int M>
-void unn_transfer_stage(const UnnStageJob& job, int task) {
+void unn_transfer_stage(const UnnStageJob& job, StudyTask task) {
   using namespace unn_detail;
   auto aligned = load<M, Task<Reach>>(job.aligned / "policy.bin");
-  if (task == 0) return zero_shot_and_train<M, Task<Reach>>(job, std::move(aligned));
+  if (task == StudyTask::reach) return zero_shot_and_train<M, Task<Reach>>(job, std::move(aligned));
   const auto push = load<N, Task<Push>>(job.push_source / "checkpoint.bin");
   Policy<M, Task<Push>> p;
   p.net = compose_unn(aligned.net, push.net);  // the source's Push task module (train_unn_target freezes it)

@@ -20,7 +20,7 @@ void unn_source_push_stage<2, 3>(const UnnStageJob&) { throw std::logic_error("n
 template <>
 void unn_align_stage<2, 3>(const UnnStageJob&) { throw std::logic_error("not run by the plan"); }
 template <>
-void unn_transfer_stage<2, 3>(const UnnStageJob&, int) { throw std::logic_error("not run by the plan"); }
+void unn_transfer_stage<2, 3>(const UnnStageJob&, StudyTask) { throw std::logic_error("not run by the plan"); }
 }  // namespace armxfer::study
 
 using namespace armxfer;

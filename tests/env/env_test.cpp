@@ -1,3 +1,5 @@
+#include "hold_task.hpp"
+
 #include <armxfer/env/vec_env.hpp>
 #include <armxfer/core/random.hpp>
 
@@ -318,6 +320,7 @@ TEST_CASE("B single Envs and one VecEnv give identical results step for step", "
   check_vec_matches_single<Env<PlanarArm<7>, Task<Reach>>>();
   check_vec_matches_single<Push2>();
   check_vec_matches_single<Push3>();
+  check_vec_matches_single<Env<PlanarArm<3>, Task<hold_task::Hold>>>();
 }
 
 TEST_CASE("VecEnv episode statistics", "[env]") {

@@ -38,7 +38,8 @@ struct StepResult {
   bool success;                        ///< The success condition holds after the step.
 };
 
-/// One environment: a `PlanarArm` (`Arm`) doing a task (`TaskT = Task<Reach>` or `Task<Push>`).
+/// One environment: a `PlanarArm` (`Arm`) doing a task (`TaskT`: `Task<Reach>`, `Task<Push>`, or any
+/// specialisation of `Task`, see env/task.hpp).
 ///
 /// Models `Environment`. It is the one-lane case of `VecEnv`: both run the same step kernel, so
 /// results are bit-identical. `step` never allocates. Stepping after the episode ended throws
@@ -55,7 +56,7 @@ class Env {
   using Observation = Vector<Scalar, obs_dim>;    ///< Observation vector.
   using Action = Vector<Scalar, act_dim>;         ///< Action vector, in [-1, 1]^N.
   using Result = StepResult<Scalar, obs_dim>;     ///< Step result.
-  using State = TaskState<Scalar, dof>;           ///< Batched task state.
+  using State = task_state_t<TaskT, Scalar, dof>;  ///< Batched task state (`TaskT::State`).
   using Buffers = StepBuffers<Scalar, obs_dim>;   ///< Batched step outputs.
 
   /// The joint block of an observation: entries [0, dof).
@@ -101,8 +102,12 @@ class Env {
   [[nodiscard]] Vector<Scalar, 2> end_effector() const { return state_.ee.col(0); }
   /// Target position.
   [[nodiscard]] Vector<Scalar, 2> target() const { return state_.target.col(0); }
-  /// Ball centre (Push).
-  [[nodiscard]] Vector<Scalar, 2> ball() const { return state_.ball.col(0); }
+  /// Ball centre (tasks with a ball, such as Push).
+  [[nodiscard]] Vector<Scalar, 2> ball() const
+    requires requires(const State& s) { s.ball; }
+  {
+    return state_.ball.col(0);
+  }
   /// Steps taken in this episode.
   [[nodiscard]] int steps() const noexcept { return state_.t[0]; }
   /// The current observation.

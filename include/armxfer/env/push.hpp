@@ -71,6 +71,36 @@ struct PushParams {
   }
 };
 
+/// The state of Push: the arm's, and the ball centres (world frame, the arm's length unit).
+template <class Scalar, int N>
+struct PushState : ArmState<Scalar, N> {
+  Batch<Scalar, 2> ball;  ///< Ball centres.
+
+  /// Allocates B columns.
+  void resize(Index batch) {
+    ArmState<Scalar, N>::resize(batch);
+    ball.setZero(2, batch);
+  }
+  /// The fields `save` writes, in order.
+  static constexpr std::string_view fields = "q,ee,target,ball";
+  /// Writes the arm's fields, then the balls.
+  template <class Writer>
+  void save(Writer& w) const {
+    ArmState<Scalar, N>::save(w);
+    w.write_matrix(ball);
+  }
+  /// Reads the fields written by `save`.
+  template <class Reader>
+  void load(Reader& r) {
+    ArmState<Scalar, N>::load(r);
+    r.read_matrix(ball, "env balls");
+  }
+};
+
+/// The state with a ball that every task carried before tasks owned their state.
+template <class Scalar, int N>
+using TaskState [[deprecated("use Task<Tag>::State<Scalar, N> (ArmState or PushState)")]] = PushState<Scalar, N>;
+
 /// Kinematic push of a ball by an end effector moving from `e0` to `e1` in one step.
 ///
 /// The contact disc has radius `rc = ball_radius + ee_radius` around the ball centre. The first
@@ -152,9 +182,9 @@ inline Vector<Scalar, 2> push_ball(const Vector<Scalar, 2>& e0, const Vector<Sca
 ///
 /// **Parameters.** `PushParams`.
 template <>
-struct Task<Push> {
-  using tag = Push;             ///< The task tag.
-  using Params = PushParams;    ///< Parameter struct.
+struct Task<Push> : TaskParams<PushParams> {
+  using TaskParams::TaskParams;
+  using tag = Push;             ///< The task tag.    ///< Parameter struct.
   static constexpr int task_dim = 8;  ///< Observation entries after the joint block.
   static constexpr std::string_view name = "push";  ///< Name used by the CLI and in files.
 
@@ -171,16 +201,13 @@ struct Task<Push> {
             ObsBlock{N + 7, 1}};
   }
 
-  Params params;  ///< Validated parameters.
-
-  /// Default parameters.
-  Task() = default;
-  /// Validates and stores `p`.
-  explicit Task(const Params& p) : params(p) { params.validate(); }
+  /// The batched state: the arm's, and the ball.
+  template <class S, int N>
+  using State = PushState<S, N>;
 
   /// Draws ball, target and start for lane `b` from `seed` and writes its observation.
   template <class Arm, int ObsDim>
-  void reset(const Arm& arm, TaskState<typename Arm::scalar_type, Arm::dof>& s,
+  void reset(const Arm& arm, PushState<typename Arm::scalar_type, Arm::dof>& s,
              StepBuffers<typename Arm::scalar_type, ObsDim>& out, Index b, std::uint64_t seed) const {
     using S = typename Arm::scalar_type;
     Rng rng(seed);
@@ -212,7 +239,7 @@ struct Task<Push> {
 
   /// Steps lanes `[lo, hi)`.
   template <class Arm, int ObsDim>
-  void step(const Arm& arm, TaskState<typename Arm::scalar_type, Arm::dof>& s,
+  void step(const Arm& arm, PushState<typename Arm::scalar_type, Arm::dof>& s,
             const Batch<typename Arm::scalar_type, Arm::dof>& actions,
             StepBuffers<typename Arm::scalar_type, ObsDim>& out, Index lo, Index hi) const {
     using S = typename Arm::scalar_type;
@@ -247,7 +274,7 @@ struct Task<Push> {
 
   /// Writes the observation of lane `b` from the state.
   template <class Arm, int ObsDim>
-  void observe(const Arm& arm, const TaskState<typename Arm::scalar_type, Arm::dof>& s,
+  void observe(const Arm& arm, const PushState<typename Arm::scalar_type, Arm::dof>& s,
                StepBuffers<typename Arm::scalar_type, ObsDim>& out, Index b) const {
     using S = typename Arm::scalar_type;
     const S inv_r = S(1) / arm.reach();
@@ -257,7 +284,7 @@ struct Task<Push> {
 
  private:
   template <class Arm, int ObsDim, class S>
-  static void write_obs(const Arm& arm, const TaskState<S, Arm::dof>& s, StepBuffers<S, ObsDim>& out, Index b,
+  static void write_obs(const Arm& arm, const PushState<S, Arm::dof>& s, StepBuffers<S, ObsDim>& out, Index b,
                         S d_eb, S d_bt) {
     constexpr int N = Arm::dof;
     const S inv_pi = S(1) / pi_v<S>, inv_r = S(1) / arm.reach();

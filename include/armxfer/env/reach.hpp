@@ -122,9 +122,9 @@ template <class S, int N>
 ///
 /// **Parameters.** `ReachParams`.
 template <>
-struct Task<Reach> {
+struct Task<Reach> : TaskParams<ReachParams> {
+  using TaskParams::TaskParams;
   using tag = Reach;            ///< The task tag.
-  using Params = ReachParams;   ///< Parameter struct.
   static constexpr int task_dim = 2;  ///< Observation entries after the joint block.
   static constexpr std::string_view name = "reach";  ///< Name used by the CLI and in files.
 
@@ -137,16 +137,13 @@ struct Task<Reach> {
   template <int N>
   static constexpr Layout<N> layout() { return {ObsBlock{0, N}, ObsBlock{N, 2}}; }
 
-  Params params;  ///< Validated parameters.
-
-  /// Default parameters.
-  Task() = default;
-  /// Validates and stores `p`.
-  explicit Task(const Params& p) : params(p) { params.validate(); }
+  /// The batched state: the arm's only.
+  template <class S, int N>
+  using State = ArmState<S, N>;
 
   /// Draws target and start for lane `b` from `seed` and writes its observation.
   template <class Arm, int ObsDim>
-  void reset(const Arm& arm, TaskState<typename Arm::scalar_type, Arm::dof>& s,
+  void reset(const Arm& arm, ArmState<typename Arm::scalar_type, Arm::dof>& s,
              StepBuffers<typename Arm::scalar_type, ObsDim>& out, Index b, std::uint64_t seed) const {
     using S = typename Arm::scalar_type;
     Rng rng(seed);
@@ -164,7 +161,7 @@ struct Task<Reach> {
 
   /// Steps lanes `[lo, hi)` with actions (N x B); one vectorizable pass.
   template <class Arm, int ObsDim>
-  void step(const Arm& arm, TaskState<typename Arm::scalar_type, Arm::dof>& s,
+  void step(const Arm& arm, ArmState<typename Arm::scalar_type, Arm::dof>& s,
             const Batch<typename Arm::scalar_type, Arm::dof>& actions,
             StepBuffers<typename Arm::scalar_type, ObsDim>& out, Index lo, Index hi) const {
     using S = typename Arm::scalar_type;

@@ -86,10 +86,10 @@ template <class Arm>
   return f;
 }
 
-/// The current state of `env` as a frame (Push includes the ball at its true radius).
+/// The current state of `env` as a frame (a task with a ball draws it at `params.ball_radius`).
 template <class Arm, class TaskT>
 [[nodiscard]] Frame make_frame(const Env<Arm, TaskT>& env) {
-  if constexpr (std::is_same_v<typename TaskT::tag, Push>) {
+  if constexpr (requires { env.ball(); }) {
     return make_frame(env.arm(), env.q(), env.target(), env.ball(),
                       env.task().params.ball_radius * env.arm().reach(), env.steps());
   } else {
@@ -104,7 +104,7 @@ template <class E>
   const auto& s = venv.state();
   const typename E::arm_type::Configuration q = s.q.col(b);
   const Vector<S, 2> target = s.target.col(b);
-  if constexpr (std::is_same_v<typename E::task_type::tag, Push>) {
+  if constexpr (requires { s.ball; }) {
     const Vector<S, 2> ball = s.ball.col(b);
     return make_frame(venv.arm(), q, target, ball, venv.task().params.ball_radius * venv.arm().reach(), s.t[b]);
   } else {

@@ -131,17 +131,14 @@ class VecEnv {
   /// Writes the complete state (for a bit-identical resume) to a `ByteWriter`-like `w`.
   template <class Writer>
   void save_state(Writer& w) const {
-    w.write_matrix(state_.q).write_matrix(state_.ee).write_matrix(state_.target).write_matrix(state_.ball);
+    state_.save(w);
     w.write_matrix(state_.t).write_matrix(out_.observation).write_matrix(running_return_);
     w.write_matrix(episode_index_).write(base_seed_);
   }
   /// Restores a state written by `save_state` for the same batch size and arm.
   template <class Reader>
   void load_state(Reader& r) {
-    r.read_matrix(state_.q, "env joints");
-    r.read_matrix(state_.ee, "env end effectors");
-    r.read_matrix(state_.target, "env targets");
-    r.read_matrix(state_.ball, "env balls");
+    state_.load(r);
     r.read_matrix(state_.t, "env step counters");
     r.read_matrix(out_.observation, "env observations");
     r.read_matrix(running_return_, "env running returns");

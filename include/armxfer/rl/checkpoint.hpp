@@ -17,11 +17,13 @@
 
 namespace armxfer {
 
-/// "arm=N task=NAME obs=O act=A policy=<params> critic=<params>": what a checkpoint was written for.
+/// "arm=N task=NAME state=FIELDS obs=O act=A policy=<params> critic=<params>": what a checkpoint was
+/// written for (FIELDS: the task state's `fields`, in file order).
 template <class Policy, class Critic, class E>
 std::string checkpoint_shape_tag() {
-  return concat("arm=", E::dof, " task=", E::task_type::name, " obs=", E::obs_dim, " act=", E::act_dim,
-                " policy_params=", Policy::net_type::num_params, " critic_params=", Critic::num_params);
+  return concat("arm=", E::dof, " task=", E::task_type::name, " state=", E::State::fields, " obs=", E::obs_dim,
+                " act=", E::act_dim, " policy_params=", Policy::net_type::num_params,
+                " critic_params=", Critic::num_params);
 }
 
 /// The file kind of PPO checkpoints.
