@@ -168,5 +168,19 @@ TEST_CASE("PPOConfig validation names the field", "[rl]") {
   c = {};
   c.grad_chunks = 3;
   CHECK_THROWS_WITH(c.validate(), Catch::Contains("ppo.grad_chunks"));
+  // Sizes that would allocate without bound (a checkpoint's config builds its VecEnv).
+  c = {};
+  c.num_envs = PPOConfig::max_num_envs + 1;
+  CHECK_THROWS_WITH(c.validate(), Catch::Contains("ppo.num_envs") && Catch::Contains("65537"));
+  c = {};
+  c.n_steps = PPOConfig::max_n_steps + 1;
+  CHECK_THROWS_WITH(c.validate(), Catch::Contains("ppo.n_steps") && Catch::Contains("1048577"));
+  c = {};
+  c.num_envs = 1 << 12;
+  c.n_steps = 1 << 13;
+  c.minibatch_size = 1 << 12;
+  CHECK_THROWS_WITH(c.validate(), Catch::Contains("ppo.n_steps") && Catch::Contains("33554432"));
+  c.n_steps = 1 << 12;
+  CHECK_NOTHROW(c.validate());
   CHECK_NOTHROW(PPOConfig{}.validate());
 }

@@ -38,6 +38,13 @@ struct PPOConfig {
   int grad_chunks = 2;            ///< Fixed split of each minibatch (changes results; keep fixed).
   std::uint64_t seed = 1;         ///< Seed of everything random in the run.
 
+  /// Largest `num_envs` accepted (a loaded checkpoint allocates this many environments).
+  static constexpr int max_num_envs = 1 << 16;
+  /// Largest `n_steps` accepted.
+  static constexpr int max_n_steps = 1 << 20;
+  /// Largest rollout, `num_envs * n_steps` transitions, accepted.
+  static constexpr std::int64_t max_batch_size = std::int64_t(1) << 24;
+
   /// Transitions per rollout.
   [[nodiscard]] std::int64_t batch_size() const noexcept { return std::int64_t(num_envs) * n_steps; }
   /// Number of rollout/update iterations of the run.
@@ -48,8 +55,11 @@ struct PPOConfig {
   /// Throws `std::invalid_argument` naming the first bad field and its value.
   void validate() const {
     require(total_timesteps > 0, "ppo.total_timesteps", total_timesteps, "must be > 0");
-    require(num_envs > 0, "ppo.num_envs", num_envs, "must be > 0");
-    require(n_steps > 0, "ppo.n_steps", n_steps, "must be > 0");
+    require(num_envs > 0 && num_envs <= max_num_envs, "ppo.num_envs", num_envs,
+            concat("must be in [1, ", max_num_envs, "]"));
+    require(n_steps > 0 && n_steps <= max_n_steps, "ppo.n_steps", n_steps, concat("must be in [1, ", max_n_steps, "]"));
+    require(batch_size() <= max_batch_size, "ppo.n_steps", n_steps,
+            concat("gives num_envs * n_steps = ", batch_size(), ": must be <= ", max_batch_size));
     require(epochs > 0, "ppo.epochs", epochs, "must be > 0");
     require(minibatch_size > 0 && batch_size() % minibatch_size == 0, "ppo.minibatch_size", minibatch_size,
             concat("must be > 0 and divide num_envs * n_steps = ", batch_size()));
