@@ -12,6 +12,7 @@
 /// instantiated; against an environment by `check_transferred_for<T, E>()` and
 /// `make_transferred<E>(policy, map)`.
 #include <armxfer/core/concepts.hpp>
+#include <armxfer/core/size_check.hpp>
 #include <armxfer/core/types.hpp>
 #include <armxfer/transfer/arm_mapping.hpp>
 
@@ -23,15 +24,11 @@ namespace armxfer {
 
 namespace detail {
 
-/// Fails to compile, printing both sizes, unless the policy's act_dim (Got) equals the mapping's
-/// source-arm dof (Expected).
-template <int Got, int Expected>
-struct SizesAgreePolicyActDimVsMappingSourceDof {
-  static_assert(Got == Expected,
-                "Transferred<Policy, Map>: size mismatch: the policy's act_dim (Got) differs from the mapping's "
-                "source-arm dof (Expected); see SizesAgreePolicyActDimVsMappingSourceDof<Got, Expected>");
-  static constexpr bool value = Got == Expected;  ///< True when the sizes agree.
-};
+// Fails to compile, printing both sizes, unless the policy's act_dim (Got) equals the mapping's
+// source-arm dof (Expected).
+ARMXFER_SIZE_CHECK_EQUAL(SizesAgreePolicyActDimVsMappingSourceDof,
+                         "Transferred<Policy, Map>: size mismatch: the policy's act_dim (Got) differs from the "
+                         "mapping's source-arm dof (Expected)");
 
 /// Fails to compile, printing both sizes, unless the policy's obs_dim (Got) exceeds the mapping's
 /// source-arm dof (SourceDof): the observation must be the joint block and a task block.
@@ -43,26 +40,17 @@ struct SizesAgreePolicyObsDimVsMappingSourceDof {
   static constexpr bool value = Got > SourceDof;  ///< True when the sizes agree.
 };
 
-/// Fails to compile, printing both sizes, unless the mapping's target-arm dof (Got) equals the
-/// environment's dof (Expected).
-template <int Got, int Expected>
-struct SizesAgreeMappingTargetDofVsEnvDof {
-  static_assert(Got == Expected,
-                "Transferred<Policy, Map> used with Env: size mismatch: the mapping's target-arm dof (Got) differs "
-                "from the environment's dof (Expected); see SizesAgreeMappingTargetDofVsEnvDof<Got, Expected>");
-  static constexpr bool value = Got == Expected;  ///< True when the sizes agree.
-};
+// Fails to compile, printing both sizes, unless the mapping's target-arm dof (Got) equals the
+// environment's dof (Expected).
+ARMXFER_SIZE_CHECK_EQUAL(SizesAgreeMappingTargetDofVsEnvDof,
+                         "Transferred<Policy, Map> used with Env: size mismatch: the mapping's target-arm dof "
+                         "(Got) differs from the environment's dof (Expected)");
 
-/// Fails to compile, printing both sizes, unless the policy's task block size (Got) equals the
-/// environment's (Expected): a policy for another task.
-template <int Got, int Expected>
-struct SizesAgreePolicyTaskDimVsEnvTaskDim {
-  static_assert(Got == Expected,
-                "Transferred<Policy, Map> used with Env: size mismatch: the policy's task block size (Got) differs "
-                "from the environment's task_dim (Expected), a policy for another task?; see "
-                "SizesAgreePolicyTaskDimVsEnvTaskDim<Got, Expected>");
-  static constexpr bool value = Got == Expected;  ///< True when the sizes agree.
-};
+// Fails to compile, printing both sizes, unless the policy's task block size (Got) equals the
+// environment's (Expected): a policy for another task.
+ARMXFER_SIZE_CHECK_EQUAL(SizesAgreePolicyTaskDimVsEnvTaskDim,
+                         "Transferred<Policy, Map> used with Env: size mismatch: the policy's task block size "
+                         "(Got) differs from the environment's task_dim (Expected), a policy for another task?");
 
 }  // namespace detail
 

@@ -19,6 +19,7 @@
 #include <armxfer/core/random.hpp>
 #include <armxfer/core/types.hpp>
 #include <armxfer/io/binary.hpp>
+#include <armxfer/io/binary/shape_tag.hpp>
 #include <armxfer/kinematics/angles.hpp>
 #include <armxfer/kinematics/box_fit.hpp>
 #include <armxfer/kinematics/damped_inverse.hpp>
