@@ -4,7 +4,10 @@
 // A stage is a directory results/<name>/stages/<stage>-<key>/ whose key is a hash of the stage's
 // configuration and of its inputs' keys. A stage is built in <dir>.partial and renamed into place
 // with a stage.json marker written last, so a run killed at any point leaves either a finished
-// stage or nothing; a second run reuses finished stages and redoes the rest.
+// stage or nothing; a second run reuses finished stages and redoes the rest. A stage is claimed
+// while it is built (`StageClaim`), so two runs on one results folder, on one machine or on
+// machines that share the filesystem, never build the same stage at once: the second waits for
+// the first and reuses its result.
 #include <armxfer/core/error.hpp>
 #include <armxfer/core/reflect.hpp>
 #include <armxfer/io/binary.hpp>
@@ -21,6 +24,9 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
 #include <unistd.h>
 #include <vector>
 
@@ -57,14 +63,91 @@ inline Stage make_stage(const std::filesystem::path& root, const std::string& na
   return {name, key, root / (name + "-" + key)};
 }
 
+/// `pid@host`: who holds a claim, as written into its lock file.
+inline std::string claim_holder_name() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "unknown-host");
+  return concat(::getpid(), "@", host);
+}
+
+/// An exclusive claim on a stage, held from construction to destruction: an open-file-description
+/// lock (`fcntl(F_OFD_SETLKW)`) on `<stage dir>.lock`. Processes and threads exclude each other;
+/// the kernel (or the NFS server) releases it when the holder dies, so a killed run never leaves a
+/// stage claimed. The file names its holder (`claim_holder_name`). When the stage is claimed by
+/// another, `on_wait(holder)` is called once and the constructor blocks until the claim is free.
+class StageClaim {
+ public:
+  StageClaim(const std::filesystem::path& lock_file, const std::function<void(const std::string&)>& on_wait)
+      : path_(lock_file) {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw IoError(concat("cannot open the stage claim \"", path_.string(), "\": ", std::strerror(errno)));
+    struct flock fl {};
+    fl.l_type = F_WRLCK;
+    fl.l_whence = SEEK_SET;
+    if (::fcntl(fd_, F_OFD_SETLK, &fl) != 0) {
+      if (errno != EAGAIN && errno != EACCES) fail("cannot claim");
+      if (on_wait) on_wait(holder());
+      while (::fcntl(fd_, F_OFD_SETLKW, &fl) != 0)
+        if (errno != EINTR) fail("cannot wait for");
+    }
+    const std::string me = claim_holder_name() + "\n";
+    if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != ssize_t(me.size())) fail("cannot write");
+  }
+  StageClaim(const StageClaim&) = delete;
+  StageClaim& operator=(const StageClaim&) = delete;
+  /// Releases the claim (closing the file releases the lock).
+  ~StageClaim() { ::close(fd_); }
+
+  /// Releases the claim and removes its file; for a finished stage only, whose marker makes any
+  /// later claimant return at once.
+  void release_finished() {
+    std::error_code ec;
+    std::filesystem::remove(path_, ec);
+  }
+
+ private:
+  [[noreturn]] void fail(const char* what) const {
+    const int e = errno;
+    ::close(fd_);
+    throw IoError(concat(what, " the stage claim \"", path_.string(), "\": ", std::strerror(e)));
+  }
+  std::string holder() const {
+    char buf[300] = {};
+    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+    std::string h(buf, n > 0 ? std::size_t(n) : 0);
+    while (!h.empty() && (h.back() == '\n' || h.back() == '\r')) h.pop_back();
+    return h.empty() ? std::string("another process") : "process " + h;
+  }
+
+  std::filesystem::path path_;
+  int fd_ = -1;
+};
+
+/// The message of a run that finds `stage` claimed by `holder`.
+inline void report_stage_wait(const Stage& stage, const std::string& holder) {
+  std::fprintf(stderr, "[study] stage %s-%s is being built by %s; waiting to reuse it\n", stage.name.c_str(),
+               stage.key.c_str(), holder.c_str());
+}
+
 /// Builds `stage` with `build(tmp_dir)` unless it is done; atomic: `build` writes into a fresh
-/// partial directory, which is renamed into place after its stage.json marker is written.
+/// partial directory, which is renamed into place after its stage.json marker is written. The
+/// stage is claimed (`StageClaim`) for the whole build: a run that finds it claimed waits
+/// (`on_wait` is told by whom) and then reuses the finished stage, or builds it if the holder
+/// died first.
 inline void build_stage(const Stage& stage, const std::string& description,
-                        const std::function<void(const std::filesystem::path&)>& build) {
+                        const std::function<void(const std::filesystem::path&)>& build,
+                        const std::function<void(const std::string&)>& on_wait =
+                            [](const std::string&) {}) {
   namespace fs = std::filesystem;
   if (stage.done()) return;
+  StageClaim claim(stage.dir.string() + ".lock", [&](const std::string& holder) {
+    report_stage_wait(stage, holder);
+    on_wait(holder);
+  });
+  if (stage.done()) return;  // built by the run that held the claim
   const fs::path tmp = stage.dir.string() + ".partial-" + std::to_string(::getpid());
-  // Partial directories of this stage left by a killed run are garbage: remove them.
+  // Partial directories of this stage are left by killed runs (a live builder holds the claim):
+  // garbage, removed.
   const std::string stale = stage.dir.filename().string() + ".partial-";
   for (const auto& e : fs::directory_iterator(stage.dir.parent_path()))
     if (e.path().filename().string().rfind(stale, 0) == 0) fs::remove_all(e.path());
@@ -75,6 +158,7 @@ inline void build_stage(const Stage& stage, const std::string& description,
   marker.save(tmp / "stage.json");
   fs::remove_all(stage.dir);  // a stale directory without marker (cannot normally happen)
   fs::rename(tmp, stage.dir);
+  claim.release_finished();
 }
 
 /// A task of the study: runs `fn` once all of `deps` (indices of earlier tasks) are finished.

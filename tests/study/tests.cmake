@@ -1,5 +1,5 @@
 # Tests of `armxfer study` (LABELS study): the --quick study's outputs and numbers, its report in
-# headless Chromium, the stage cache, a kill -9 in the middle of a run, the refusal of a bad
+# headless Chromium, the stage cache, a kill -9 in the middle of a run, two runs on one folder at once, the refusal of a bad
 # configuration, and the stage keys that --plan prints. Included by
 # tests/CMakeLists.txt after tests/eval/tests.cmake (alphabetical), which defines
 # armxfer_add_html_check.
@@ -13,6 +13,9 @@ if(TARGET armxfer_cli)
   add_test(NAME study/kill_resume_identical
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/kill_resume.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/study-kill)
   set_tests_properties(study/kill_resume_identical PROPERTIES LABELS study TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+  add_test(NAME study/two_runs_share_a_folder
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/two_runs.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/study-two-runs)
+  set_tests_properties(study/two_runs_share_a_folder PROPERTIES LABELS study TIMEOUT 900 RUN_SERIAL TRUE)
   add_test(NAME study/bad_config_refused
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/bad_config.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/study-bad-config)
   set_tests_properties(study/bad_config_refused PROPERTIES LABELS study TIMEOUT 600)
