@@ -85,6 +85,10 @@ int main(int argc, char** argv) {
   add_pair(fit);
   fit->add_option("--dataset", p.dataset, "dataset file (from record)")->required()->check(CLI::ExistingFile);
   fit->add_option("--align", p.align, "time, dtw or nearest")->check(CLI::IsMember({"time", "dtw", "nearest"}));
+  fit->add_option("--preset", p.preset,
+                  "settings before --set: kinematic (the best the study measured; the default) or pair-cycle "
+                  "(the source report's pair and cycle losses)")
+      ->check(CLI::IsMember({"kinematic", "pair-cycle"}));
   fit->add_option("--seed", p.seed, "seed of initialisation, split and shuffling");
   fit->add_option("--set", p.overrides, "override, e.g. --set mapping.w_kinematic=100 --set mapping.epochs=100");
   fit->add_option("--out", p.out, "mapping file")->required();

@@ -16,6 +16,7 @@ struct PairArgs {
   std::filesystem::path source_checkpoint, target_checkpoint, checkpoint, dataset, csv;
   std::string mapping = "analytic";  // a mapping file, or "analytic" / "naive"
   std::string align = "time";
+  std::string preset = "kinematic";  // fit-mapping: MappingConfig::preset
   int episodes = 200;
   std::uint64_t eval_seed = 12345;
   std::uint64_t seed = 1;
@@ -55,7 +56,7 @@ int record(const PairArgs& a) {
 
 template <int N, int M>
 int fit_mapping(const PairArgs& a) {
-  MappingConfig cfg;
+  MappingConfig cfg = MappingConfig::preset(a.preset);
   cfg.seed = a.seed;
   for (const auto& o : a.overrides)
     if (split_override(o).first.rfind("mapping.", 0) != 0)
@@ -73,7 +74,8 @@ int fit_mapping(const PairArgs& a) {
   map.save(a.out);
   const MappingErrors& v = rep.validation;
   JsonWriter w(2);
-  w.begin_object().field("mapping", a.out.string()).field("align", a.align).field("pairs", double(pairs.size()))
+  w.begin_object().field("mapping", a.out.string()).field("preset", a.preset).field("align", a.align)
+      .field("pairs", double(pairs.size()))
       .field("train_loss", rep.train_loss).field("seconds", rep.seconds).field("restart", rep.restart)
       .field("restart_errors", rep.restart_errors).field("joint_pair_error", v.joint_pair_error)
       .field("action_pair_error", v.action_pair_error).field("joint_cycle_error_dst", v.joint_cycle_error_dst).field("joint_cycle_error_src", v.joint_cycle_error_src)

@@ -137,7 +137,8 @@ refuse "ppo.gamma=0.9" "must start with mapping." -- "${f[@]}" --dataset aligned
 refuse 'unknown key "mapping.nope"' -- "${f[@]}" --dataset aligned.bin --set mapping.nope=1
 refuse 'mapping.epochs = "x"' -- "${f[@]}" --dataset aligned.bin --set mapping.epochs=x
 refuse "mapping.epochs = 0" -- "${f[@]}" --dataset aligned.bin --set mapping.epochs=0
-refuse "mapping.kinematic_samples = 5" -- "${f[@]}" --dataset aligned.bin --set mapping.kinematic_samples=5
+refuse "mapping.kinematic_samples = 5" -- "${f[@]}" --dataset aligned.bin --preset pair-cycle --set mapping.kinematic_samples=5
+refuse "--preset" "best" -- "${f[@]}" --dataset aligned.bin --preset best
 refuse "no/such/dir/map.bin" "does not exist" -- fit-mapping --source 2 --target 3 --set mapping.epochs=1 --dataset aligned.bin --out no/such/dir/map.bin
 refuse "--source 2 --target 2" "must differ" -- fit-mapping --source 2 --target 2 --dataset aligned.bin --out out-map.bin
 

@@ -8,9 +8,12 @@
 
 #include <boost/hana/adapt_struct.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
+#include <string_view>
 #include <vector>
 
 namespace armxfer {
@@ -56,6 +59,39 @@ struct MappingConfig {
   /// as states it never visited. 1 = one fit, seeded as before restarts existed.
   int restarts = 1;
   std::uint64_t seed = 0;            ///< Seed of initialisation, split and shuffling.
+
+  /// The preset `pair-cycle`, the source report's method (the study's `time` and `dtw`): pair and
+  /// cycle terms only, `T_a` from the source action alone, no inference-time correction; the best
+  /// of 4 fits of 40 epochs.
+  [[nodiscard]] static constexpr MappingConfig pair_cycle() noexcept {
+    MappingConfig c;
+    c.epochs = 40;
+    c.restarts = 4;
+    c.conditioned_action = false;
+    return c;
+  }
+  /// The preset `kinematic`, the best configuration the study has measured (its `kinematic`
+  /// method): `pair_cycle()` plus the kinematic-consistency terms (weight 100, 1024 drawn joints
+  /// and actions per batch), `T_a` conditioned on the target joints, and at inference 2 IK
+  /// refinement iterations of `T_s` and the refined `T_a`.
+  [[nodiscard]] static constexpr MappingConfig kinematic() noexcept {
+    MappingConfig c = pair_cycle();
+    c.w_kinematic = 100.0;
+    c.kinematic_samples = 1024;
+    c.conditioned_action = true;
+    c.refine_iterations = 2;
+    c.refine_action = true;
+    return c;
+  }
+  /// The names `preset` accepts.
+  static constexpr std::array<std::string_view, 2> preset_names{"kinematic", "pair-cycle"};
+  /// The preset called `name` (`preset_names`); throws `std::invalid_argument` naming it and the
+  /// presets there are.
+  [[nodiscard]] static MappingConfig preset(std::string_view name) {
+    if (name == "kinematic") return kinematic();
+    if (name == "pair-cycle") return pair_cycle();
+    throw std::invalid_argument(concat("mapping preset \"", name, "\": must be kinematic or pair-cycle"));
+  }
 
   /// Throws `std::invalid_argument` naming the first bad field (`mapping.<field>`) and its value.
   void validate() const {
