@@ -9,6 +9,7 @@
 
 #include <array>
 #include <string>
+#include <cstdint>
 #include <string_view>
 
 namespace armxfer::study {
@@ -35,7 +36,7 @@ struct MethodSpec {
   Alignment alignment = Alignment::time;  ///< Learned: how the aligned pairs it is fitted on are paired.
   /// Learned: its settings over the study's shared `MappingConfig`, in which the variant fields
   /// (`conditioned_action`, `w_kinematic`, `kinematic_samples`, `refine_iterations`,
-  /// `refine_action`) start off.
+  /// `refine_action`) start as in `MappingConfig::pair_cycle()`.
   void (*configure)(MappingConfig&, const StudyConfig&) = nullptr;
 
   /// A mapping fitted on the aligned pairs (a `map-<name>` stage of its own).
@@ -53,13 +54,30 @@ struct MethodSpec {
 };
 
 /// The kinematic variant: the kinematic-consistency loss, `T_a` conditioned on the target joints,
-/// and the two inference-time corrections, as `StudyConfig` sets them.
+/// and the two inference-time corrections, as `StudyConfig` sets them (by default as the preset
+/// `MappingConfig::kinematic()`).
 inline void kinematic_variant_settings(MappingConfig& c, const StudyConfig& s) {
   c.conditioned_action = true;
   c.w_kinematic = s.kinematic_weight;
   c.kinematic_samples = s.kinematic_weight > 0 ? s.kinematic_samples : 0;
   c.refine_iterations = s.refine_iterations;
   c.refine_action = s.refine_action;
+}
+
+/// The fit settings of learned method `ms`: `shared` (the study's epochs, restarts and the user's
+/// `--set mapping.*`), the variant fields of `MappingConfig::pair_cycle()`, then the method's own
+/// (`MethodSpec::configure`), with `seed`.
+[[nodiscard]] inline MappingConfig method_mapping_config(const MethodSpec& ms, MappingConfig shared,
+                                                         const StudyConfig& s, std::uint64_t seed) {
+  constexpr MappingConfig base = MappingConfig::pair_cycle();
+  shared.seed = seed;
+  shared.conditioned_action = base.conditioned_action;
+  shared.w_kinematic = base.w_kinematic;
+  shared.kinematic_samples = base.kinematic_samples;
+  shared.refine_iterations = base.refine_iterations;
+  shared.refine_action = base.refine_action;
+  if (ms.configure) ms.configure(shared, s);
+  return shared;
 }
 
 /// The study's methods, in report order.

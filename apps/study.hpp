@@ -139,7 +139,7 @@ class Study {
   /// `std::invalid_argument` for a bad override or a table with two entries of one name or number.
   explicit Study(const StudyArgs& a, std::span<const MethodSpec> methods = method_table)
       : args_(a), cfg_(a.quick ? StudyConfig::quick() : StudyConfig{}),
-        ppo_(a.quick ? StudyConfig::quick_ppo() : StudyConfig::ppo()), methods_(methods.begin(), methods.end()) {
+        ppo_(a.quick ? StudyConfig::quick_ppo() : PPOConfig{}), methods_(methods.begin(), methods.end()) {
     for (std::size_t i = 0; i < methods_.size(); ++i)
       for (std::size_t j = 0; j < i; ++j)
         require(methods_[i].name != methods_[j].name && methods_[i].id != methods_[j].id, "Study: method",
@@ -279,18 +279,9 @@ class Study {
   std::string name_of(Method m) const { return std::string(spec(m).name); }
   std::string label_of(Method m) const { return std::string(spec(m).label); }
 
-  /// The fit settings of learned method `m`: the shared ones, the variant fields off, then the
-  /// method's own (`MethodSpec::configure`).
+  /// The fit settings of learned method `m` (`method_mapping_config`).
   MappingConfig mapping_config(Method m, std::uint64_t seed) const {
-    MappingConfig c = mapping_;
-    c.seed = seed;
-    c.conditioned_action = false;
-    c.w_kinematic = 0;
-    c.kinematic_samples = 0;
-    c.refine_iterations = 0;
-    c.refine_action = false;
-    if (const auto configure = spec(m).configure) configure(c, cfg_);
-    return c;
+    return method_mapping_config(spec(m), mapping_, cfg_, seed);
   }
 
   // ---- planning -------------------------------------------------------------------------------

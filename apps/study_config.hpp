@@ -3,6 +3,7 @@
 #include <armxfer/core/error.hpp>
 #include <armxfer/core/reflect.hpp>
 #include <armxfer/rl/ppo_config.hpp>
+#include <armxfer/transfer/mapping/config.hpp>
 
 #include <boost/hana/adapt_struct.hpp>
 
@@ -35,12 +36,12 @@ struct StudyConfig {
   int eval_episodes = 100;                      ///< Episodes per evaluation.
   std::uint64_t eval_seed = 12345;              ///< Base seed of every evaluation (same episodes for all methods).
   int record_episodes = 200;                    ///< Aligned Reach episodes recorded per seed.
-  int mapping_epochs = 40;                      ///< Epochs of each mapping fit.
-  int mapping_restarts = 4;                     ///< mapping.restarts of every learned mapping: 4 fits from their own splits and initialisations, the one whose T_s fits its held-out pairs best kept (at 1, one kinematic fit in five on seeds 1-5 and on 6-10 leaves the Push transfer at 0.62 and 0.36 against 0.85-0.94: docs/experiments.md, "Mapping restarts").
-  double kinematic_weight = 100.0;              ///< w_kinematic of the kinematic variant.
-  int kinematic_samples = 1024;                 ///< mapping.kinematic_samples of the kinematic variant: uniformly drawn joints and actions per batch for its kinematic terms (0 = the aligned pairs only).
-  int refine_iterations = 2;                    ///< Inference-time IK refinement of the kinematic variant.
-  bool refine_action = true;                    ///< mapping.refine_action of the kinematic variant: its T_a corrected to the source action's end-effector displacement at inference (docs/experiments.md, "Action refinement").
+  int mapping_epochs = MappingConfig::kinematic().epochs;                      ///< Epochs of each mapping fit.
+  int mapping_restarts = MappingConfig::kinematic().restarts;                     ///< mapping.restarts of every learned mapping: 4 fits from their own splits and initialisations, the one whose T_s fits its held-out pairs best kept (at 1, one kinematic fit in five on seeds 1-5 and on 6-10 leaves the Push transfer at 0.62 and 0.36 against 0.85-0.94: docs/experiments.md, "Mapping restarts").
+  double kinematic_weight = MappingConfig::kinematic().w_kinematic;              ///< w_kinematic of the kinematic variant.
+  int kinematic_samples = MappingConfig::kinematic().kinematic_samples;                 ///< mapping.kinematic_samples of the kinematic variant: uniformly drawn joints and actions per batch for its kinematic terms (0 = the aligned pairs only).
+  int refine_iterations = MappingConfig::kinematic().refine_iterations;                    ///< Inference-time IK refinement of the kinematic variant.
+  bool refine_action = MappingConfig::kinematic().refine_action;                    ///< mapping.refine_action of the kinematic variant: its T_a corrected to the source action's end-effector displacement at inference (docs/experiments.md, "Action refinement").
   bool freeze_source = false;                   ///< Fine-tuning keeps the source policy network fixed.
   double finetune_learning_rate = 1e-4;         ///< Adam step size of fine-tuning (ppo.learning_rate trains from scratch).
   int finetune_critic_warmup = 3;               ///< Fine-tuning's first iterations train only the fresh critic (ppo.critic_warmup_iterations; 3 x 16384 steps at the default PPO batch).
@@ -87,8 +88,8 @@ struct StudyConfig {
   static StudyConfig quick() {
     StudyConfig c;
     c.seeds = 2;
-    c.reach_steps = 600'000;
-    c.record_reach_steps = 600'000;  // the Reach baseline records
+    c.reach_steps = 1'000'000;  // with the entropy bonus, 0.6M left one source Reach policy in two at 0.04
+    c.record_reach_steps = 1'000'000;  // the Reach baseline records
     c.src_push_steps = 2'000'000;
     c.scratch_push_steps = 2'000'000;
     c.finetune_push_steps = 400'000;
@@ -102,21 +103,11 @@ struct StudyConfig {
     return c;
   }
 
-  /// The study's PPO settings: the library defaults without the entropy bonus (`ent_coef = 0`),
-  /// the setting every published study table was measured with (README, "Results of the default
-  /// study"; the bonus became the library default later, README, "The entropy bonus");
-  /// `--set ppo.ent_coef=0.01` runs the study with the library default.
-  static PPOConfig ppo() {
-    PPOConfig p;
-    p.ent_coef = 0;
-    return p;
-  }
-
-  /// The `--quick` PPO settings: `ppo()` with 64-step rollouts and 4 epochs, a quarter of the
-  /// default batch and two thirds of its update per step, so the smoke run stays within 2 minutes. (The
-  /// defaults, 256 steps and 6 epochs, are the reliable ones: README, "PPO".)
+  /// The `--quick` PPO settings: the library defaults (`PPOConfig{}`, which every other run of the
+  /// study uses) with 64-step rollouts and 4 epochs, a quarter of the default batch, so the smoke
+  /// run stays within 2 minutes.
   static PPOConfig quick_ppo() {
-    PPOConfig p = ppo();
+    PPOConfig p;
     p.n_steps = 64;
     p.epochs = 4;
     return p;

@@ -81,3 +81,25 @@ TEST_CASE("the study refuses a method table with a repeated name or number", "[a
   same_id.push_back({Method::dtw, "dtw2", "again", MappingKind::learned});
   CHECK_THROWS_WITH((Study<2, 3>(a, same_id)), Catch::Contains("dtw2"));
 }
+
+TEST_CASE("the study's learned methods fit with the presets fit-mapping offers", "[apps][study]") {
+  // The default study: its shared settings are MappingConfig{} with the study's epochs and
+  // restarts, as Study builds them without --set mapping.*.
+  const StudyConfig s;
+  MappingConfig shared;
+  shared.epochs = s.mapping_epochs;
+  shared.restarts = s.mapping_restarts;
+  auto same = [](MappingConfig a, MappingConfig b) {
+    a.seed = b.seed = 0;
+    return to_text(a, "mapping") == to_text(b, "mapping");
+  };
+  CHECK(same(method_mapping_config(method_spec(Method::kinematic), shared, s, 3), MappingConfig::kinematic()));
+  CHECK(same(method_mapping_config(method_spec(Method::time), shared, s, 3), MappingConfig::pair_cycle()));
+  CHECK(same(method_mapping_config(method_spec(Method::dtw), shared, s, 3), MappingConfig::pair_cycle()));
+  CHECK(method_mapping_config(method_spec(Method::kinematic), shared, s, 3).seed == 3);
+  CHECK(same(MappingConfig::preset("kinematic"), MappingConfig::kinematic()));
+  CHECK(same(MappingConfig::preset("pair-cycle"), MappingConfig::pair_cycle()));
+  CHECK_THROWS_WITH(MappingConfig::preset("best"), Catch::Contains("\"best\"") && Catch::Contains("pair-cycle"));
+  CHECK_NOTHROW(MappingConfig::kinematic().validate());
+  CHECK_NOTHROW(MappingConfig::pair_cycle().validate());
+}

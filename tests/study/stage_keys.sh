@@ -171,7 +171,7 @@ NEW = {
     "study.finetune_freeze_mapping": "false",
     "ppo.num_envs": "32", "ppo.n_steps": "128", "ppo.epochs": "3",
     "ppo.minibatch_size": "256", "ppo.learning_rate": "0.0005", "ppo.anneal_lr": "false", "ppo.gamma": "0.98",
-    "ppo.gae_lambda": "0.9", "ppo.clip_coef": "0.1", "ppo.clip_vloss": "true", "ppo.ent_coef": "0.01",
+    "ppo.gae_lambda": "0.9", "ppo.clip_coef": "0.1", "ppo.clip_vloss": "true", "ppo.ent_coef": "0",
     "ppo.vf_coef": "0.25", "ppo.max_grad_norm": "1", "ppo.target_kl": "0.05", "ppo.norm_adv": "false",
     "ppo.normalize_obs": "false", "ppo.init_log_std": "-1", "ppo.critic_warmup_iterations": "2",
     "ppo.grad_chunks": "4",
