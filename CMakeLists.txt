@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(armxfer VERSION 0.1.0 DESCRIPTION "Policy transfer between planar robot arms" LANGUAGES CXX)
+project(armxfer VERSION 0.2.0 DESCRIPTION "Policy transfer between planar robot arms" LANGUAGES CXX)
 
 # ---- The library: header-only, Eigen 3.4 + Boost.Hana -------------------------------------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

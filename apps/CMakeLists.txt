@@ -29,4 +29,6 @@ add_executable(armxfer_cli ${app_sources} ${_pair_sources})
 set_target_properties(armxfer_cli PROPERTIES OUTPUT_NAME armxfer)
 target_include_directories(armxfer_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(armxfer_cli PRIVATE armxfer_project_options CLI11::CLI11 Threads::Threads)
+# The version the study writes into its files and stage keys: project(armxfer VERSION ...).
+target_compile_definitions(armxfer_cli PRIVATE ARMXFER_VERSION="${PROJECT_VERSION}")
 install(TARGETS armxfer_cli)

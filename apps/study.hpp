@@ -31,7 +31,11 @@
 
 namespace armxfer::study {
 
-inline constexpr std::string_view library_version = "0.1.0";
+#ifndef ARMXFER_VERSION
+#error "ARMXFER_VERSION (the project's version) is defined by apps/CMakeLists.txt"
+#endif
+/// The library's version, `project(armxfer VERSION ...)`: in the study's files and stage keys.
+inline constexpr std::string_view library_version = ARMXFER_VERSION;
 /// The revision of `MappingConfig::refine_action`'s algorithm, in the key of a map stage that
 /// refines (and so of its transfer stages), so stages of an earlier revision are not reused:
 /// 1 = the damped pseudo-inverse correction, 2 = with the null-space step that fits the box

@@ -14,7 +14,7 @@ set_property(CACHE ARMXFER_CONSUME_MODE PROPERTY STRINGS package subdirectory)
 # Default: this file lives in <armxfer source>/examples/consumer.
 set(ARMXFER_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../.." CACHE PATH "armxfer's source tree (subdirectory mode)")
 # The version asked of find_package (package mode). The tests set 9.0 to check it is refused.
-set(ARMXFER_REQUIRED_VERSION "0.1" CACHE STRING "Version passed to find_package(armxfer) (package mode)")
+set(ARMXFER_REQUIRED_VERSION "0.2" CACHE STRING "Version passed to find_package(armxfer) (package mode)")
 
 if(ARMXFER_CONSUME_MODE STREQUAL "package")
   find_package(armxfer ${ARMXFER_REQUIRED_VERSION} CONFIG REQUIRED)
