@@ -1,6 +1,8 @@
 #pragma once
 // The armxfer command-line program: shared argument structs and the per-arm command templates.
 // Each arm size is instantiated in its own translation unit (arm_N.cpp) to keep builds parallel.
+#include "arm_lengths.hpp"
+
 #include <armxfer/core/reflect.hpp>
 #include <armxfer/env/render.hpp>
 #include <armxfer/io/json.hpp>
@@ -41,8 +43,8 @@ struct Types {
 inline void check_overrides(const std::vector<std::string>& overrides) {
   for (const auto& o : overrides) {
     const auto [key, value] = split_override(o);
-    if (key.rfind("ppo.", 0) != 0 && key.rfind("task.", 0) != 0)
-      throw std::invalid_argument(concat("--set ", o, ": key must start with ppo. or task."));
+    if (key != "arm.lengths" && key.rfind("ppo.", 0) != 0 && key.rfind("task.", 0) != 0)
+      throw std::invalid_argument(concat("--set ", o, ": key must start with ppo. or task., or be arm.lengths"));
   }
 }
 
@@ -74,14 +76,16 @@ int train(const Args& a) {
   if (a.steps > 0) cfg.total_timesteps = a.steps;
   cfg.validate();
   const TaskT task(params);
+  const PlanarArm<N> arm = arm_from_overrides<N>("arm.lengths", a.overrides);
   std::filesystem::create_directories(a.out);
   {
     JsonWriter w(2);
-    w.begin_object().field("arm", N).field("task", std::string(TaskT::name)).key("ppo").value(cfg).key("task_params").value(params).end_object();
+    w.begin_object().field("arm", N).field("lengths", arm_lengths_text(arm)).field("task", std::string(TaskT::name))
+        .key("ppo").value(cfg).key("task_params").value(params).end_object();
     w.save(a.out / "config.json");
   }
   PPO<typename T::Policy, typename T::Critic> ppo(cfg);
-  VecEnv<typename T::E> env(cfg.num_envs, PlanarArm<N>::uniform(), task);
+  VecEnv<typename T::E> env(cfg.num_envs, arm, task);
   TrainOptions opt;
   opt.eval_every = a.eval_every;
   opt.eval_episodes = a.episodes;

@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
   xe->add_option("--mapping", p.mapping, "mapping file, or analytic, or naive");
   xe->add_option("--episodes", p.episodes, "evaluation episodes")->check(CLI::PositiveNumber);
   xe->add_option("--eval-seed", p.eval_seed, "base seed of the evaluation episodes");
+  xe->add_option("--set", p.overrides, "the target arm of analytic or naive, e.g. --set arm.target.lengths=0.4,0.3,0.3");
   CLI11_PARSE(app, argc, argv);
   const std::string cmd = app.get_subcommands().front()->get_name();
   try {

@@ -68,7 +68,12 @@ int fit_mapping(const PairArgs& a) {
   else if (a.align == "nearest") how = Alignment::nearest;
   else if (a.align != "time") throw std::invalid_argument(concat("--align ", a.align, ": must be time, dtw or nearest"));
   const auto d = load_dataset<N, M>(a.dataset);
-  Mapping<PlanarArm<N>, PlanarArm<M>> map(PlanarArm<N>::uniform(), PlanarArm<M>::uniform(), cfg);
+  // The arms the dataset was recorded with.
+  std::array<float, N> ls{};
+  std::array<float, M> ld{};
+  for (int i = 0; i < N; ++i) ls[std::size_t(i)] = d.src_links[i];
+  for (int i = 0; i < M; ++i) ld[std::size_t(i)] = d.dst_links[i];
+  Mapping<PlanarArm<N>, PlanarArm<M>> map(PlanarArm<N>(ls), PlanarArm<M>(ld), cfg);
   const IndexPairs pairs = align(d, how);
   const MappingReport rep = map.fit(d, pairs, cfg);
   map.save(a.out);
@@ -91,15 +96,24 @@ int transfer_eval(const PairArgs& a) {
   using T = Types<N, TaskT>;
   auto ck = load_checkpoint<typename T::Policy, typename T::Critic, typename T::E>(a.checkpoint);
   const auto& policy = ck.ppo.policy();
-  const Env<PlanarArm<M>, TaskT> env;
-  auto run = [&](const auto& map) {
+  for (const auto& o : a.overrides)
+    if (split_override(o).first != "arm.target.lengths")
+      throw std::invalid_argument(concat("--set ", o, ": transfer-eval takes arm.target.lengths only"));
+  // The target arm: a learned mapping's own, else arm.target.lengths (default equal links).
+  const PlanarArm<M> target = arm_from_overrides<M>("arm.target.lengths", a.overrides);
+  auto run = [&](const auto& map, const PlanarArm<M>& arm) {
     const Transferred<typename T::Policy, std::decay_t<decltype(map)>> tp(policy, map);
-    return evaluate(tp, env, a.episodes, a.eval_seed);
+    return evaluate(tp, Env<PlanarArm<M>, TaskT>(arm), a.episodes, a.eval_seed);
   };
   EvalStats s;
-  if (a.mapping == "analytic") s = run(AnalyticMapping<PlanarArm<N>, PlanarArm<M>>());
-  else if (a.mapping == "naive") s = run(NaiveMapping<PlanarArm<N>, PlanarArm<M>>());
-  else s = run(Mapping<PlanarArm<N>, PlanarArm<M>>::load(a.mapping));
+  if (a.mapping == "analytic") {
+    s = run(AnalyticMapping<PlanarArm<N>, PlanarArm<M>>(ck.env.arm(), target), target);
+  } else if (a.mapping == "naive") {
+    s = run(NaiveMapping<PlanarArm<N>, PlanarArm<M>>(), target);
+  } else {
+    const auto map = Mapping<PlanarArm<N>, PlanarArm<M>>::load(a.mapping);
+    s = run(map, map.target());
+  }
   const EvalStats own = evaluate(policy, typename T::E(ck.env.arm(), ck.env.task()), a.episodes, a.eval_seed);
   JsonWriter w(2);
   w.begin_object().field("source_dof", N).field("target_dof", M).field("task", std::string(TaskT::name))

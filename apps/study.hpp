@@ -4,6 +4,7 @@
 // the layers"). Every stage is cached (stages.hpp); the report is rebuilt from the stages on
 // every run.
 #include "cli.hpp"
+#include "arm_lengths.hpp"
 #include "methods.hpp"
 #include "stages.hpp"
 #include "study_config.hpp"
@@ -150,12 +151,16 @@ class Study {
                 methods_[i].name, concat("repeats the name or the number of method ", methods_[j].name));
     for (const auto& o : a.overrides) {
       const auto [key, value] = split_override(o);
+      if (key == "arm.source.lengths" || key == "arm.target.lengths") continue;
       if (key.rfind("study.", 0) != 0 && key.rfind("ppo.", 0) != 0 && key.rfind("mapping.", 0) != 0)
-        throw std::invalid_argument(concat("--set ", o, ": key must start with study., ppo. or mapping."));
+        throw std::invalid_argument(concat("--set ", o, ": key must start with study., ppo., mapping. or be "
+                                           "arm.source.lengths or arm.target.lengths"));
       for (const auto& [owned, instead] : study_owned_keys)
         if (key == owned)
           throw std::invalid_argument(concat("--set ", o, ": the study sets ", key, " itself: ", instead));
     }
+    src_arm_ = cli::arm_from_overrides<N>("arm.source.lengths", a.overrides);
+    dst_arm_ = cli::arm_from_overrides<M>("arm.target.lengths", a.overrides);
     apply_overrides(cfg_, "study", a.overrides);
     apply_overrides(ppo_, "ppo", a.overrides);
     apply_overrides(mapping_, "mapping", a.overrides);
@@ -274,6 +279,13 @@ class Study {
     return st;
   }
 
+  /// The link lengths of the source arm (`source`) or of the target arm, in the key of every stage
+  /// that trains or evaluates on that arm (the others carry them in their inputs' keys).
+  std::string arm_text(bool source) const {
+    return source ? concat("\nsource_lengths=", cli::arm_lengths_text(src_arm_))
+                  : concat("\ntarget_lengths=", cli::arm_lengths_text(dst_arm_));
+  }
+
   /// The entry of this study's table for `m`.
   const MethodSpec& spec(Method m) const {
     for (const MethodSpec& s : methods_)
@@ -295,11 +307,12 @@ class Study {
     for (int k = 0; k < cfg_.seeds; ++k) {
       const int s = int(cfg_.first_seed) + k;
       SeedStages ss;
-      ss.reach_src = stage(seed_name("reach-src", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)));
-      ss.reach_dst = stage(seed_name("reach-dst", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)));
+      ss.reach_src = stage(seed_name("reach-src", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)) + arm_text(true));
+      ss.reach_dst = stage(seed_name("reach-dst", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)) + arm_text(false));
       ss.reach_rec = cfg_.baseline_records()
                          ? ss.reach_dst
-                         : stage(seed_name("reach-rec", s), ppo_text(cfg_.record_reach_steps, std::uint64_t(s)));
+                         : stage(seed_name("reach-rec", s),
+                                 ppo_text(cfg_.record_reach_steps, std::uint64_t(s)) + arm_text(false));
       ss.record = stage(seed_name("record", s), concat("episodes=", cfg_.record_episodes, " seed=", s, "\n", ss.reach_src.key,
                                                        " ", ss.reach_rec.key));
       for (const MethodSpec& ms : methods_) {
@@ -312,8 +325,9 @@ class Study {
                                                    : std::string(),
                                   ss.record.key));
       }
-      ss.push_src = stage(seed_name("push-src", s), ppo_text(cfg_.src_push_steps, std::uint64_t(s)));
-      ss.push_scratch = stage(seed_name("push-scratch", s), ppo_text(cfg_.scratch_push_steps, std::uint64_t(s)));
+      ss.push_src = stage(seed_name("push-src", s), ppo_text(cfg_.src_push_steps, std::uint64_t(s)) + arm_text(true));
+      ss.push_scratch =
+          stage(seed_name("push-scratch", s), ppo_text(cfg_.scratch_push_steps, std::uint64_t(s)) + arm_text(false));
       for (const StudyTask task : study_tasks)
         for (const MethodSpec& ms : methods_) {
           if (!ms.transfers()) continue;
@@ -329,14 +343,15 @@ class Study {
                            // A fixed mapping (naive, analytic) has no networks to freeze.
                            learned ? concat(" freeze_mapping=", cfg_.finetune_freeze_mapping)
                                    : concat(" fixed_mapping_gradient_revision=", fixed_mapping_gradient_revision),
-                           "\npolicy=", pol.key, " mapping=", mk));
+                           "\npolicy=", pol.key, " mapping=", mk, arm_text(false)));
         }
       const auto seed = std::uint64_t(s);
       ss.unn_reach_src = stage(seed_name("unn-reach-src", s),
-                               concat("unn=StandardUnn\n", ppo_text(unn_ppo_config(cfg_.reach_steps, seed))));
+                               concat("unn=StandardUnn\n", ppo_text(unn_ppo_config(cfg_.reach_steps, seed)), arm_text(true)));
       ss.unn_push_src = stage(seed_name("unn-push-src", s),
                               concat("unn=StandardUnn frozen=encoder,decoder\n",
-                                     ppo_text(unn_ppo_config(cfg_.src_push_steps, seed)), "\nbases=", ss.unn_reach_src.key));
+                                     ppo_text(unn_ppo_config(cfg_.src_push_steps, seed)), "\nbases=", ss.unn_reach_src.key,
+                                     arm_text(true)));
       ss.unn_align = stage(seed_name("unn-align", s), concat(to_text(unn_align_config(seed), "unn_align"), "\nsource=",
                                                              ss.unn_reach_src.key, " record=", ss.record.key));
       for (const StudyTask task : study_tasks) {
@@ -364,10 +379,10 @@ class Study {
       const SeedStages& ss = seeds_[std::size_t(k)];
       const auto seed = cfg_.first_seed + std::uint64_t(k);
       scratch_idx.push_back(add(ss.push_scratch, {}, cfg_.scratch_push_steps, [this, &ss, seed, &prog] {
-        train_stage<Dst<Task<Push>>>(ss.push_scratch, DstArm::uniform(), cfg_.scratch_push_steps, seed, prog);
+        train_stage<Dst<Task<Push>>>(ss.push_scratch, dst_arm_, cfg_.scratch_push_steps, seed, prog);
       }));
       push_src_idx.push_back(add(ss.push_src, {}, cfg_.src_push_steps, [this, &ss, seed, &prog] {
-        train_stage<Src<Task<Push>>>(ss.push_src, SrcArm::uniform(), cfg_.src_push_steps, seed, prog);
+        train_stage<Src<Task<Push>>>(ss.push_src, src_arm_, cfg_.src_push_steps, seed, prog);
       }));
     }
     for (int k = 0; k < cfg_.seeds; ++k) {
@@ -386,15 +401,15 @@ class Study {
       const SeedStages& ss = seeds_[std::size_t(k)];
       const auto seed = cfg_.first_seed + std::uint64_t(k);
       const auto rs = add(ss.reach_src, {}, cfg_.reach_steps, [this, &ss, seed, &prog] {
-        train_stage<Src<Task<Reach>>>(ss.reach_src, SrcArm::uniform(), cfg_.reach_steps, seed, prog);
+        train_stage<Src<Task<Reach>>>(ss.reach_src, src_arm_, cfg_.reach_steps, seed, prog);
       });
       const auto rd = add(ss.reach_dst, {}, cfg_.reach_steps, [this, &ss, seed, &prog] {
-        train_stage<Dst<Task<Reach>>>(ss.reach_dst, DstArm::uniform(), cfg_.reach_steps, seed, prog);
+        train_stage<Dst<Task<Reach>>>(ss.reach_dst, dst_arm_, cfg_.reach_steps, seed, prog);
       });
       const auto rr = cfg_.baseline_records()
                           ? rd
                           : add(ss.reach_rec, {}, cfg_.record_reach_steps, [this, &ss, seed, &prog] {
-                              train_stage<Dst<Task<Reach>>>(ss.reach_rec, DstArm::uniform(), cfg_.record_reach_steps, seed,
+                              train_stage<Dst<Task<Reach>>>(ss.reach_rec, dst_arm_, cfg_.record_reach_steps, seed,
                                                             prog);
                             });
       const auto rec = add(ss.record, {rs, rr}, 0, [this, &ss, seed] { record_stage(ss, seed); });
@@ -451,6 +466,8 @@ class Study {
     KeyValues settings = to_key_values(cfg_, "study");
     for (auto& kv : to_key_values(ppo_, "ppo")) settings.push_back(std::move(kv));
     for (auto& kv : to_key_values(mapping_, "mapping")) settings.push_back(std::move(kv));
+    settings.emplace_back("arm.source.lengths", cli::arm_lengths_text(src_arm_));
+    settings.emplace_back("arm.target.lengths", cli::arm_lengths_text(dst_arm_));
     for (const auto& [k, v] : settings)
       if (!study_owns(k)) std::printf("set %s=%s\n", k.c_str(), v.c_str());
     std::fflush(stdout);
@@ -493,6 +510,8 @@ class Study {
     j.aligned = ss.unn_align.dir;
     j.align = unn_align_config(seed);
     j.seed = seed;
+    j.source_lengths.assign(src_arm_.lengths().begin(), src_arm_.lengths().end());
+    j.target_lengths.assign(dst_arm_.lengths().begin(), dst_arm_.lengths().end());
     return j;
   }
   template <class F>
@@ -514,8 +533,8 @@ class Study {
     build_stage(ss.record, describe(ss.record), [&](const std::filesystem::path& dir) {
       auto ps = load_policy<Src<Task<Reach>>>(ss.reach_src);
       auto pd = load_policy<Dst<Task<Reach>>>(ss.reach_rec);
-      const Env<SrcArm, Task<Reach>> es;
-      const Env<DstArm, Task<Reach>> ed;
+      const Env<SrcArm, Task<Reach>> es(src_arm_);
+      const Env<DstArm, Task<Reach>> ed(dst_arm_);
       const Dataset d = record_aligned<SrcArm, DstArm>(ps, pd, es, ed, cfg_.record_episodes, derive_seed(seed, 77));
       save_dataset(d, dir / "dataset.bin");
       double dst_steps = 0, src_succ = 0, dst_succ = 0;
@@ -537,7 +556,7 @@ class Study {
     build_stage(st, describe(st), [&](const std::filesystem::path& dir) {
       const Dataset d = load_dataset<N, M>(ss.record / "dataset.bin");
       const MappingConfig mc = mapping_config(m, seed);
-      Learned map(SrcArm::uniform(), DstArm::uniform(), mc);
+      Learned map(src_arm_, dst_arm_, mc);
       const IndexPairs pairs = align(d, spec(m).alignment);
       const MappingReport rep = map.fit(d, pairs, mc);
       map.save(dir / "mapping.bin");
@@ -559,13 +578,13 @@ class Study {
   void zero_shot_and_finetune(const std::filesystem::path& dir, const Policy& policy, const Map& map, std::int64_t steps,
                               std::uint64_t seed, Progress& prog) {
     using E = Env<DstArm, TaskT>;
-    const E eval_env;
+    const E eval_env(dst_arm_);
     const Transferred<Policy, Map> zero_shot(policy, map);
     save_eval(dir / "zeroshot.json", evaluate(zero_shot, eval_env, cfg_.eval_episodes, cfg_.eval_seed));
     const PPOConfig c = ppo_config(steps, seed, true);
     auto ft = make_finetune_policy(policy, map, cfg_.freeze_source, cfg_.finetune_freeze_mapping);
     PPO<decltype(ft), typename Dst<TaskT>::Critic> ppo(c, ft);
-    VecEnv<E> env(c.num_envs);
+    VecEnv<E> env(c.num_envs, dst_arm_);
     const auto curve = train_ppo(ppo, env, train_options(steps), [&](const IterationLog&) { prog.steps += c.batch_size(); });
     save_curve(dir / "curve.csv", curve);
     save_eval(dir / "eval.json", curve.back().eval);
@@ -581,7 +600,7 @@ class Study {
       const std::uint64_t ft_seed = derive_seed(seed, 500 + std::uint64_t(m));
       switch (spec(m).mapping) {
         case MappingKind::naive: zero_shot_and_finetune<TaskT>(dir, policy, Naive{}, steps, ft_seed, prog); break;
-        case MappingKind::analytic: zero_shot_and_finetune<TaskT>(dir, policy, Analytic{}, steps, ft_seed, prog); break;
+        case MappingKind::analytic: zero_shot_and_finetune<TaskT>(dir, policy, Analytic(src_arm_, dst_arm_), steps, ft_seed, prog); break;
         case MappingKind::learned:
           zero_shot_and_finetune<TaskT>(dir, policy, Learned::load(ss.maps.at(m) / "mapping.bin"), steps, ft_seed, prog);
           break;
@@ -602,6 +621,8 @@ class Study {
         .field("quick", args_.quick)
         .field("source_dof", N)
         .field("target_dof", M)
+        .field("source_lengths", cli::arm_lengths_text(src_arm_))
+        .field("target_lengths", cli::arm_lengths_text(dst_arm_))
         .key("study").value(cfg_)
         .key("ppo").value(ppo_)
         .key("mapping").value(mapping_)
@@ -649,6 +670,8 @@ class Study {
   StudyConfig cfg_;
   PPOConfig ppo_;
   MappingConfig mapping_;
+  SrcArm src_arm_ = SrcArm::uniform();  // arm.source.lengths
+  DstArm dst_arm_ = DstArm::uniform();  // arm.target.lengths
   std::vector<MethodSpec> methods_;
   std::filesystem::path dir_, stages_;
   std::vector<SeedStages> seeds_;

@@ -140,8 +140,8 @@ void Study<N, M>::report() {
     const Learned map = Learned::load(seeds_[0].maps.at(m) / "mapping.bin");
     const int G = 41;
     Eigen::MatrixXd err(G, G);
-    const DstArm dst = DstArm::uniform();
-    const SrcArm src = SrcArm::uniform();
+    const DstArm& dst = dst_arm_;
+    const SrcArm& src = src_arm_;
     for (int r = 0; r < G; ++r)
       for (int c = 0; c < G; ++c) {
         const double x = -1 + 2.0 * c / (G - 1), y = 1 - 2.0 * r / (G - 1);
@@ -186,8 +186,8 @@ void Study<N, M>::report() {
       unn_source_eval.push_back(read_eval((reach ? ss.unn_reach_src : ss.unn_push_src) / "eval.json"));
       RandomPolicy<Env<DstArm, Task<Reach>>> rr{Rng(derive_seed(cfg_.first_seed + std::uint64_t(k), 999))};
       RandomPolicy<Env<DstArm, Task<Push>>> rp{Rng(derive_seed(cfg_.first_seed + std::uint64_t(k), 999))};
-      random_eval.push_back(reach ? evaluate(rr, Env<DstArm, Task<Reach>>(), cfg_.eval_episodes, cfg_.eval_seed)
-                                      : evaluate(rp, Env<DstArm, Task<Push>>(), cfg_.eval_episodes, cfg_.eval_seed));
+      random_eval.push_back(reach ? evaluate(rr, Env<DstArm, Task<Reach>>(dst_arm_), cfg_.eval_episodes, cfg_.eval_seed)
+                                      : evaluate(rp, Env<DstArm, Task<Push>>(dst_arm_), cfg_.eval_episodes, cfg_.eval_seed));
     }
     auto col = [](const std::vector<EvalStats>& v, auto f) {
       std::vector<double> out;
@@ -430,7 +430,7 @@ void Study<N, M>::report() {
       const auto policy = load_policy<Src<Task<Push>>>(seeds_[0].push_src);
       const Learned map = Learned::load(seeds_[0].maps.at(best_learned) / "mapping.bin");
       const Transferred<std::decay_t<decltype(policy)>, Learned> tp(policy, map);
-      Env<DstArm, Task<Push>> env;
+      Env<DstArm, Task<Push>> env(dst_arm_);
       EpisodeRecorder rec;
       auto obs = env.reset(VecEnv<Env<DstArm, Task<Push>>>::episode_seed(cfg_.eval_seed, 0, 0));
       rec.record(env);
@@ -462,9 +462,9 @@ void Study<N, M>::report() {
   const std::string best = push.at("best_learned_method").as_string();
   const JsonValue& bm = push.at("methods").at(best);
   ReportSection goals;
-  goals.heading = "Goals";
+  goals.heading = "Targets";
   Table gt;
-  gt.title = "The issue's goals for the default study";
+  gt.title = "The study's targets: the best learned mapping against PPO from scratch";
   gt.header = {"goal", "measured", "met"};
   const double norm = bm.at("normalized_zero_shot_return").at("mean").is_number()
                           ? bm.at("normalized_zero_shot_return").at("mean").as_double()

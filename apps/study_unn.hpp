@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <vector>
 
 namespace armxfer::study {
 
@@ -39,6 +40,8 @@ struct UnnStageJob {
   std::filesystem::path aligned;                        ///< Alignment stage folder (transfer).
   UnnAlignConfig align;                                 ///< Alignment settings.
   std::uint64_t seed = 0;                               ///< Seed of fresh modules.
+  std::vector<float> source_lengths;                    ///< The source arm's link lengths (N).
+  std::vector<float> target_lengths;                    ///< The target arm's link lengths (M).
 };
 
 /// Stage 1: PPO on source Reach; writes checkpoint.bin, curve.csv, eval.json.

@@ -20,6 +20,15 @@ using Trainer = PPO<Policy<Dof, TaskT>>;
 template <int Dof, class TaskT>
 using E = Env<PlanarArm<Dof>, TaskT>;
 
+/// An environment of the arm with `lengths` (`Dof` of them, from a `UnnStageJob`).
+template <int Dof, class TaskT>
+E<Dof, TaskT> env_of(const std::vector<float>& lengths) {
+  std::array<float, Dof> l{};
+  require(lengths.size() == std::size_t(Dof), "UnnStageJob: arm lengths", lengths.size(), concat("must be ", Dof));
+  std::copy(lengths.begin(), lengths.end(), l.begin());
+  return E<Dof, TaskT>(PlanarArm<Dof>(l));
+}
+
 /// The trained policy of a UNN PPO stage (`dir/checkpoint.bin`).
 template <int Dof, class TaskT>
 Policy<Dof, TaskT> load(const std::filesystem::path& file) {
@@ -45,8 +54,9 @@ inline TrainOptions keep_in(const UnnStageJob& job) {
 /// the task module frozen.
 template <int Dof, class TaskT>
 void zero_shot_and_train(const UnnStageJob& job, Policy<Dof, TaskT> p) {
-  save_eval(job.dir / "zeroshot.json", evaluate(p, E<Dof, TaskT>(), job.train.eval_episodes, job.train.eval_seed));
-  save_run(job, train_unn_target(E<Dof, TaskT>(), std::move(p), job.ppo, job.train, true, job.on_iteration), true);
+  const auto env = env_of<Dof, TaskT>(job.target_lengths);
+  save_eval(job.dir / "zeroshot.json", evaluate(p, env, job.train.eval_episodes, job.train.eval_seed));
+  save_run(job, train_unn_target(env, std::move(p), job.ppo, job.train, true, job.on_iteration), true);
 }
 
 }  // namespace unn_detail
@@ -54,7 +64,7 @@ void zero_shot_and_train(const UnnStageJob& job, Policy<Dof, TaskT> p) {
 template <int N, int M>
 void unn_source_reach_stage(const UnnStageJob& job) {
   using namespace unn_detail;
-  save_run(job, train_unn_source<Net<N, Task<Reach>>>(E<N, Task<Reach>>(), job.ppo, keep_in(job), job.on_iteration), false);
+  save_run(job, train_unn_source<Net<N, Task<Reach>>>(env_of<N, Task<Reach>>(job.source_lengths), job.ppo, keep_in(job), job.on_iteration), false);
 }
 
 template <int N, int M>
@@ -65,7 +75,7 @@ void unn_source_push_stage(const UnnStageJob& job) {
   p.net = compose_unn(reach.net, p.net);  // the Reach UNN's robot modules, the fresh Push task module
   p.net.freeze_encoder(true);
   p.net.freeze_decoder(true);
-  save_run(job, train_unn_target(E<N, Task<Push>>(), std::move(p), job.ppo, keep_in(job), false, job.on_iteration), false);
+  save_run(job, train_unn_target(env_of<N, Task<Push>>(job.source_lengths), std::move(p), job.ppo, keep_in(job), false, job.on_iteration), false);
 }
 
 template <int N, int M>
@@ -78,7 +88,7 @@ void unn_align_stage(const UnnStageJob& job) {
   const UnnAlignReport rep = align_unn(target, source, d, align_by_time(d), job.align);
   // Kept as a PPO checkpoint (the one policy file format): its critic and optimiser are unused.
   const Trainer<M, Task<Reach>> holder(job.ppo, target);
-  save_checkpoint(job.dir / "policy.bin", holder, VecEnv<E<M, Task<Reach>>>(job.ppo.num_envs));
+  save_checkpoint(job.dir / "policy.bin", holder, VecEnv<E<M, Task<Reach>>>(job.ppo.num_envs, env_of<M, Task<Reach>>(job.target_lengths).arm()));
   auto losses = [](JsonWriter& w, const char* key, const UnnAlignLosses& l) {
     w.key(key).begin_object().field("pairs", double(l.pairs)).field("latent", l.latent).field("action", l.action)
         .field("total", l.total).end_object();

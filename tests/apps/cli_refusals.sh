@@ -70,6 +70,14 @@ t=(train --steps 4096 --quiet --out out-train)
 refuse "--arm" "9" -- "${t[@]}" --arm 9
 refuse "--arm" "1" -- "${t[@]}" --arm 1
 refuse "--task" "walk" -- "${t[@]}" --task walk
+# Unequal links: the training's config names them and its checkpoint carries them.
+"$A" train --arm 2 --task reach --steps 4096 --quiet --out uneq --set arm.lengths=0.7,0.3 > /dev/null
+grep -q '"lengths": "0.7,0.3"' uneq/config.json
+"$A" eval --arm 2 --task reach --checkpoint uneq/checkpoint.bin --episodes 5 | grep -q '"success_rate"'
+refuse "arm.lengths" "1 lengths for an arm of 2 joints" -- "${t[@]}" --arm 2 --set arm.lengths=0.5
+refuse "arm.lengths" "link 1 length -0.5 must be finite and > 0" -- "${t[@]}" --arm 2 --set arm.lengths=0.5,-0.5
+refuse "arm.lengths" '"x" is not a number' -- "${t[@]}" --arm 2 --set arm.lengths=0.5,x
+refuse "arm.lengths" "link 0 length inf" -- "${t[@]}" --arm 2 --set arm.lengths=inf,1
 refuse "--steps" "0" -- train --steps 0 --quiet --out out-train
 refuse "--eval-every" "-5" -- "${t[@]}" --eval-every -5
 refuse "foo.lr=1" "must start with ppo. or task." -- "${t[@]}" --set foo.lr=1
@@ -145,6 +153,8 @@ refuse "--source 2 --target 2" "must differ" -- fit-mapping --source 2 --target 
 # ---- transfer-eval ----------------------------------------------------------------------------
 x=(transfer-eval --source 2 --target 3 --episodes 5)
 refuse "nosuch.bin" -- "${x[@]}" --task push --checkpoint nosuch.bin --mapping analytic
+refuse "arm.target.lengths" "2 lengths for an arm of 3 joints" -- "${x[@]}" --task reach --checkpoint r2/checkpoint.bin --mapping analytic --set arm.target.lengths=0.5,0.5
+refuse "ppo.gamma=0.9" "arm.target.lengths only" -- "${x[@]}" --task reach --checkpoint r2/checkpoint.bin --mapping analytic --set ppo.gamma=0.9
 refuse "cut.bin" "truncated" -- "${x[@]}" --task reach --checkpoint cut.bin --mapping analytic
 refuse "p2/checkpoint.bin" "shape mismatch" -- "${x[@]}" --task reach --checkpoint p2/checkpoint.bin --mapping analytic
 refuse "r2/checkpoint.bin" "shape mismatch" -- "${x[@]}" --task push --checkpoint r2/checkpoint.bin --mapping analytic

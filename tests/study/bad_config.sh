@@ -28,6 +28,8 @@ expect() {  # expect "<text the message must contain>" <study args...>
   rm -rf "$root"
 }
 expect "study.reach_steps = 0" --set study.reach_steps=0
+expect "arm.source.lengths = \"1,2,3\": 3 lengths for an arm of 2 joints" --set arm.source.lengths=1,2,3
+expect "arm.target.lengths = \"0.5,0,0.5\": link 1 length 0 must be finite and > 0" --set arm.target.lengths=0.5,0,0.5
 expect "study.record_reach_steps = 0" --set study.record_reach_steps=0
 expect "study.scratch_push_steps = -5" --set study.scratch_push_steps=-5
 # A budget below one PPO iteration of its stage's configuration (64 x 256 = 16384 steps here).

@@ -138,6 +138,10 @@ EFFECTS = {
     "ppo.critic_warmup_iterations": MLP_PPO | UNN_PPO,  # fine-tuning: study.finetune_critic_warmup
     "ppo.normalize_obs": MLP_PPO,  # UNN policies see raw observations; a fine-tuned chain normalises nothing itself
     # mapping.*: the three learned mappings.
+    # arm.*: the stages that train or evaluate on that arm (the record, the fits and the UNN's
+    # alignment and transfer follow through their inputs).
+    "arm.source.lengths": {"reach-src", "push-src", "unn-reach-src", "unn-push-src"},
+    "arm.target.lengths": {"reach-dst", "reach-rec", "push-scratch"} | FINETUNE,
 }
 # The keys the study decides itself: refused by --set (with what to set instead), absent from the plan.
 OWNED = {
@@ -178,6 +182,7 @@ NEW = {
     "mapping.batch_size": "128", "mapping.learning_rate": "0.001",
     "mapping.final_lr_fraction": "0.5", "mapping.w_pair": "2", "mapping.w_cycle": "0.5",
     "mapping.validation_fraction": "0.3", "mapping.max_grad_norm": "2",
+    "arm.source.lengths": "0.6,0.4", "arm.target.lengths": "0.4,0.35,0.25",
 }
 
 
@@ -237,10 +242,10 @@ assert plan([]) == (b_st, b_set), "two --plan runs of one configuration differ"
 assert len({s["key"] for s in b_st.values()}) == len(b_st), "two stages share a key"
 # The key does not depend on where the results go (a results folder can be moved or renamed).
 assert plan([], out=os.path.join(ROOT, "elsewhere"), name="other")[0] == b_st
-# --set accepts study.*, ppo.* and mapping.* keys, and refuses task.* (the study's tasks are fixed).
+# --set accepts study.*, ppo.*, mapping.* and the arm.* lengths, and refuses task.* (the study's tasks are fixed).
 for prefix in ("study.", "ppo.", "mapping."):
     assert any(k.startswith(prefix) for k in b_set), f"--plan lists no {prefix} key"
-assert set(k.split(".")[0] for k in b_set) == {"study", "ppo", "mapping"}, sorted(b_set)
+assert set(k.split(".")[0] for k in b_set) == {"study", "ppo", "mapping", "arm"}, sorted(b_set)
 p = run(["--out", OUT, "--set", "task.eps=0.03"])
 assert p.returncode != 0 and "task.eps=0.03" in p.stderr, (p.returncode, p.stderr)
 # The keys the study decides itself are refused, naming what to set instead, and not listed.
