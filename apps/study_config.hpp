@@ -23,29 +23,33 @@ constexpr std::string_view task_name(StudyTask t) noexcept { return t == StudyTa
 
 /// The study's configuration (reflected: `--set study.<field>=<value>`).
 struct StudyConfig {
-  int seeds = 5;                                ///< Seeds; every method runs on each.
-  std::uint64_t first_seed = 1;                 ///< Seeds are first_seed, first_seed + 1, ...
-  int workers = 2;                              ///< Stages run in parallel (one thread each).
-  std::int64_t reach_steps = 3'000'000;         ///< PPO on source Reach and on target Reach (the Reach scratch baseline).
-  std::int64_t record_reach_steps = 2'000'000;  ///< PPO on target Reach for the policy that records the aligned episodes, counted in time to threshold (equal to reach_steps: the Reach scratch baseline records). Measured with one fit per mapping (study.mapping_restarts=1): at 2M the kinematic mapping's fine-tuning is at the threshold on 4 of 5 seeds, seeds 1-5 and 6-10 alike, and its median speed-up clears 5x (6.67x, 7.12x; with 4 restarts 4.78x, 7.12x; with the action refinement too, 7.33x, 7.12x); at 3M (the baseline) it is 1.98x and 4.75x, the time and dtw mappings transferring better; at 1M two of five recording policies succeed on 14% and 51% of the episodes and the learned mappings lose (docs/experiments.md, "The recording budget").
-  std::int64_t src_push_steps = 40'000'000;     ///< PPO on source Push (at 16M it succeeds on 0.79 of the episodes, at 40M on 0.93).
-  std::int64_t scratch_push_steps = 32'000'000; ///< PPO from scratch on target Push (the baseline; at 24M two of five seeds were still climbing, at 32M all five are at their plateau).
-  std::int64_t finetune_push_steps = 2'000'000; ///< Fine-tuning on target Push, per method.
-  std::int64_t finetune_reach_steps = 300'000;  ///< Fine-tuning on target Reach, per method.
-  int eval_points = 8;                          ///< Evaluations per learning curve (plus the one at step 0).
-  int eval_episodes = 100;                      ///< Episodes per evaluation.
-  std::uint64_t eval_seed = 12345;              ///< Base seed of every evaluation (same episodes for all methods).
-  int record_episodes = 200;                    ///< Aligned Reach episodes recorded per seed.
-  int mapping_epochs = MappingConfig::kinematic().epochs;                      ///< Epochs of each mapping fit.
-  int mapping_restarts = MappingConfig::kinematic().restarts;                     ///< mapping.restarts of every learned mapping: 4 fits from their own splits and initialisations, the one whose T_s fits its held-out pairs best kept (at 1, one kinematic fit in five on seeds 1-5 and on 6-10 leaves the Push transfer at 0.62 and 0.36 against 0.85-0.94: docs/experiments.md, "Mapping restarts").
-  double kinematic_weight = MappingConfig::kinematic().w_kinematic;              ///< w_kinematic of the kinematic variant.
-  int kinematic_samples = MappingConfig::kinematic().kinematic_samples;                 ///< mapping.kinematic_samples of the kinematic variant: uniformly drawn joints and actions per batch for its kinematic terms (0 = the aligned pairs only).
-  int refine_iterations = MappingConfig::kinematic().refine_iterations;                    ///< Inference-time IK refinement of the kinematic variant.
-  bool refine_action = MappingConfig::kinematic().refine_action;                    ///< mapping.refine_action of the kinematic variant: its T_a corrected to the source action's end-effector displacement at inference (docs/experiments.md, "Action refinement").
-  bool freeze_source = false;                   ///< Fine-tuning keeps the source policy network fixed.
-  double finetune_learning_rate = 1e-4;         ///< Adam step size of fine-tuning (ppo.learning_rate trains from scratch).
-  int finetune_critic_warmup = 3;               ///< Fine-tuning's first iterations train only the fresh critic (ppo.critic_warmup_iterations; 3 x 16384 steps at the default PPO batch).
-  bool finetune_freeze_mapping = true;          ///< Fine-tuning keeps a learned mapping's networks fixed.
+  int seeds = 5;                 ///< Seeds; every method runs on each.
+  std::uint64_t first_seed = 1;  ///< Seeds are first_seed, first_seed + 1, ...
+  int workers = 2;               ///< Stages run in parallel (one thread each).
+  // Budgets, in environment steps. The PPO budgets follow the plateau rule
+  // (scripts/plateau_budgets.py; docs/experiments.md, "Budgets by the plateau rule").
+  std::int64_t reach_steps = 6'000'000;          ///< PPO on source Reach and on target Reach (the Reach scratch baseline).
+  std::int64_t record_reach_steps = 2'000'000;   ///< PPO on target Reach for the policy that records the aligned episodes (counted in time to threshold; equal to reach_steps: the Reach baseline records).
+  std::int64_t src_push_steps = 40'000'000;      ///< PPO on source Push.
+  std::int64_t scratch_push_steps = 18'000'000;  ///< PPO from scratch on target Push: the baseline.
+  std::int64_t finetune_push_steps = 2'000'000;  ///< Fine-tuning on target Push, per method.
+  std::int64_t finetune_reach_steps = 300'000;   ///< Fine-tuning on target Reach, per method.
+  int eval_points = 16;                          ///< Evaluations per learning curve, evenly spaced (plus the one at step 0).
+  int eval_episodes = 100;                       ///< Episodes per evaluation.
+  std::uint64_t eval_seed = 12345;               ///< Base seed of every evaluation (same episodes for all methods).
+  int record_episodes = 200;                     ///< Aligned Reach episodes recorded per seed.
+  // The learned mappings; the defaults are those of MappingConfig::kinematic().
+  int mapping_epochs = MappingConfig::kinematic().epochs;        ///< Epochs of each mapping fit.
+  int mapping_restarts = MappingConfig::kinematic().restarts;    ///< Fits per learned mapping; the one whose T_s fits its held-out pairs best is kept.
+  double kinematic_weight = MappingConfig::kinematic().w_kinematic;      ///< mapping.w_kinematic of the kinematic method.
+  int kinematic_samples = MappingConfig::kinematic().kinematic_samples;  ///< mapping.kinematic_samples of the kinematic method (drawn joints and actions per batch).
+  int refine_iterations = MappingConfig::kinematic().refine_iterations;  ///< mapping.refine_iterations of the kinematic method (IK steps on T_s at inference).
+  bool refine_action = MappingConfig::kinematic().refine_action;        ///< mapping.refine_action of the kinematic method (T_a corrected at inference).
+  // Fine-tuning through a mapping.
+  bool freeze_source = false;              ///< Keep the source policy network fixed.
+  double finetune_learning_rate = 1e-4;    ///< Adam step size (ppo.learning_rate is the scratch runs').
+  int finetune_critic_warmup = 3;          ///< First PPO iterations that train only the fresh critic.
+  bool finetune_freeze_mapping = true;     ///< Keep a learned mapping's networks fixed.
 
   /// A step budget: its key, its value, and whether its stages fine-tune (their PPO iteration is
   /// the fine-tuning configuration's).
