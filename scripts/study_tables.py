@@ -24,7 +24,7 @@ def steps(x):
 
 
 def median(r):
-    # Written by the study since session 11; older summaries lack it.
+    # Summaries written before this field existed lack it.
     m = r.get("speedup_vs_scratch_all_counted_median_all_seeds")
     return float("nan") if m is None else m
 
