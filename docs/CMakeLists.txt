@@ -3,7 +3,8 @@
 # doc commands); it is skipped when Doxygen is not installed.
 find_package(Doxygen)
 
-# INPUT: the public headers, README.md if it exists at configure time, and every docs/*.md guide.
+# INPUT: the public headers, README.md if it exists at configure time, every docs/*.md guide, the
+# results pages (docs/results/*.md), CONTRIBUTING.md and CHANGELOG.md.
 set(_doc_input "${PROJECT_SOURCE_DIR}/include/armxfer")
 set(ARMXFER_DOXYGEN_MAINPAGE "")
 # (A glob, so the build re-runs CMake when README.md appears or goes.)
@@ -12,7 +13,8 @@ if(_doc_readme)
   list(APPEND _doc_input "${_doc_readme}")
   set(ARMXFER_DOXYGEN_MAINPAGE "${_doc_readme}")
 endif()
-file(GLOB _doc_guides CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.md")
+file(GLOB _doc_guides CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.md" "${CMAKE_CURRENT_SOURCE_DIR}/results/*.md"
+     "${PROJECT_SOURCE_DIR}/CONTRIBUTING.m[d]" "${PROJECT_SOURCE_DIR}/CHANGELOG.m[d]")
 list(APPEND _doc_input ${_doc_guides})
 set(ARMXFER_DOXYGEN_INPUT "")
 foreach(path ${_doc_input})
