@@ -1,7 +1,7 @@
 #pragma once
 // `armxfer study`: the transfer study of the report, end to end, for a source arm N and a target
-// arm M (see README "The main job: `armxfer study`" and ARCHITECTURE.md "The study, as data flowing through
-// the layers"). Every stage is cached (stages.hpp); the report is rebuilt from the stages on
+// arm M (docs/guide.md, "The transfer study"; docs/architecture.md, "A study, as data"). Every
+// stage is cached (stages.hpp); the report is rebuilt from the stages on
 // every run.
 #include "cli.hpp"
 #include "arm_lengths.hpp"

@@ -92,7 +92,7 @@ struct StudyConfig {
   static StudyConfig quick() {
     StudyConfig c;
     c.seeds = 2;
-    c.reach_steps = 1'000'000;  // with the entropy bonus, 0.6M left one source Reach policy in two at 0.04
+    c.reach_steps = 1'000'000;
     c.record_reach_steps = 1'000'000;  // the Reach baseline records
     c.src_push_steps = 2'000'000;
     c.scratch_push_steps = 2'000'000;

@@ -3,7 +3,7 @@
 /// @brief The interface every mapping between two arms shares (`ArmMapping`), and
 /// `map_observation`, which maps an observation's joint block and passes its task block through.
 ///
-/// A mapping is between **arms**, not environments (ARCHITECTURE.md): `T_s` maps the target arm's
+/// A mapping is between **arms**, not environments (docs/architecture.md): `T_s` maps the target arm's
 /// joints to the source arm's joints, `T_a` a source action (normalised joint increments) to a
 /// target action, given the target arm's joints. Joints are in the observation's normalised
 /// units `q / pi`. The task block of an observation (errors, end effector, ball, target,
