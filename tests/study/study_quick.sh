@@ -83,6 +83,8 @@ html = open(d + "/report.html").read()
 assert html.count("<figure class=\"armxfer-figure\"") >= 10 and "src=\"http" not in html
 print("quick study outputs OK")
 PY
+# The report speaks of the product only: no working periods or tracker references in what it writes.
+bash "$(dirname "$0")/../../scripts/check_wording.sh" "$dir"/*.md "$dir"/*.html "$dir"/*.svg "$dir"/*.json
 cp "$dir/summary.json" "$root/summary.first.json"
 "$bin" study --quick --out "$root" --quiet
 python3 - "$dir" <<'PY'
