@@ -4,7 +4,7 @@ SHELL := /bin/bash
 JOBS ?= 2
 STUDY_ARGS ?=
 
-.PHONY: all bootstrap build study study-quick demo test test-release test-sanitize test-gcc fuzz-smoke fuzz bench docs clean
+.PHONY: all bootstrap build study study-quick demo test test-release test-sanitize test-gcc fuzz-smoke test-docs fuzz bench docs clean
 
 all: build
 
@@ -32,9 +32,9 @@ demo: build
 	./build/release/examples/demo --out results/demo
 
 # Builds and runs every test: Release (clang++-14), then every layer under ASan + UBSan, then the
-# umbrella header, the core tests and the examples built with g++, then each fuzz target for 20 s.
-# Each step prints its time.
-test: test-release test-sanitize test-gcc fuzz-smoke
+# umbrella header, the core tests and the examples built with g++, then each fuzz target for 20 s,
+# then the Doxygen site (which fails on a warning). Each step prints its time.
+test: test-release test-sanitize test-gcc fuzz-smoke test-docs
 
 # $(call timed,NAME,COMMANDS): runs COMMANDS (shown), then prints how long they took.
 timed = @SECONDS=0; set -x; $(2); rc=$$?; set +x; echo "make $(1): $$SECONDS s"; exit $$rc
@@ -47,6 +47,9 @@ test-sanitize: bootstrap
 
 test-gcc: bootstrap
 	$(call timed,test-gcc,cmake --preset gcc && cmake --build --preset gcc -j $(JOBS) && ctest --preset gcc)
+
+test-docs: bootstrap
+	$(call timed,test-docs,cmake --preset release && cmake --build --preset release --target docs)
 
 # Every libFuzzer target (tests/fuzz/) for 20 s on its seed corpus, under ASan + UBSan.
 fuzz-smoke: bootstrap

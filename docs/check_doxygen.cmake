@@ -3,7 +3,8 @@
 #   MODE=check   run DOXYGEN_EXECUTABLE on DOXYFILE (whose WARN_LOGFILE is LOG); fail with the
 #                warnings printed if LOG is not empty. With DOXYGEN_EXECUTABLE empty, print that the
 #                check is skipped and exit 1 (the test's SKIP_RETURN_CODE in that configuration).
-#   MODE=report  only print LOG's warnings, if any (used by the `docs` target; never fails).
+#   MODE=report  print LOG's warnings and fail if there is one (used by the `docs` target, so that
+#                `make docs` fails on a warning).
 cmake_minimum_required(VERSION 3.25)
 
 function(read_warnings out_var)
@@ -18,7 +19,7 @@ endfunction()
 if(MODE STREQUAL "report")
   read_warnings(warnings)
   if(warnings)
-    message("Doxygen warnings (${LOG}):\n${warnings}\n")
+    message(FATAL_ERROR "Doxygen warnings (${LOG}):\n${warnings}\n")
   endif()
   return()
 endif()
