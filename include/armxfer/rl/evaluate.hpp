@@ -22,11 +22,25 @@ struct EvalStats {
 
 /// Runs `episodes` episodes of `policy` (deterministic: `policy.act`) on copies of `env`
 /// (`Env<Arm, Task>`); episode k uses seed `VecEnv<E>::episode_seed(seed, k, 0)`, so every arm of the
-/// same reach sees the same targets, balls and start points.
+/// same reach sees the same targets, balls and start points. A policy whose `act` is not `const`
+/// keeps state across an episode: each episode then runs on its own copy of `policy`, reset first
+/// when it has a `reset()`, so the result is the same as running the episodes one by one.
 template <class Policy, class E>
   requires PolicyFor<Policy, E>
 EvalStats evaluate(const Policy& policy, const E& env, int episodes, std::uint64_t seed) {
   require(episodes > 0, "evaluate: episodes", episodes, "must be > 0");
+  constexpr bool stateless = requires(const Policy& p, const typename E::Observation& o) { p.act(o); };
+  // One copy per episode for a stateful policy (none for a stateless one).
+  std::vector<Policy> copies;
+  if constexpr (!stateless) {
+    copies.assign(std::size_t(episodes), policy);
+    if constexpr (requires(Policy& p) { p.reset(); })
+      for (Policy& p : copies) p.reset();
+  }
+  auto act = [&](Index b, const typename E::Observation& o) {
+    if constexpr (stateless) return policy.act(o);
+    else return copies[std::size_t(b)].act(o);
+  };
   VecEnv<E> vec(episodes, env.arm(), env.task());
   vec.reset(seed);
   EvalStats s;
@@ -39,7 +53,7 @@ EvalStats evaluate(const Policy& policy, const E& env, int episodes, std::uint64
   while (remaining > 0) {
     for (Index b = 0; b < episodes; ++b) {
       if (finished[std::size_t(b)]) actions.col(b).setZero();
-      else actions.col(b) = policy.act(typename E::Observation(vec.observations().col(b)));
+      else actions.col(b) = act(b, typename E::Observation(vec.observations().col(b)));
     }
     vec.step(actions);
     for (Index b = 0; b < episodes; ++b) {

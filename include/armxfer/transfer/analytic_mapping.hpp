@@ -38,7 +38,7 @@
 /// the arm passes through the straight pose (|p| = R). For M >= 3 a target can change its curl
 /// sign away from that pose (e.g. `q = (0, 0.5, -0.5)`), and no stateless branch rule can be
 /// continuous everywhere; `map_joints_near` keeps the branch of a previous source configuration
-/// instead. The source base angle also wraps at +-pi (the joint limits) as the environment's does.
+/// instead (`Transferred` uses it to track a redundant source through an episode). The source base angle also wraps at +-pi (the joint limits) as the environment's does.
 #include <armxfer/core/error.hpp>
 #include <armxfer/core/math.hpp>
 #include <armxfer/core/types.hpp>

@@ -12,11 +12,15 @@
 /// instantiated; against an environment by `check_transferred_for<T, E>()` and
 /// `make_transferred<E>(policy, map)`.
 #include <armxfer/core/concepts.hpp>
+#include <armxfer/core/error.hpp>
 #include <armxfer/core/size_check.hpp>
 #include <armxfer/core/types.hpp>
+#include <armxfer/kinematics/angles.hpp>
 #include <armxfer/transfer/arm_mapping.hpp>
 
 #include <Eigen/Core>
+#include <cmath>
+#include <concepts>
 #include <type_traits>
 #include <utility>
 
@@ -62,10 +66,21 @@ ARMXFER_SIZE_CHECK_EQUAL(SizesAgreePolicyTaskDimVsEnvTaskDim,
 /// `map.map_action(a_src, q_dst, q_src)` when the mapping has that overload, which reuses
 /// `T_s(q_dst)`), then is scaled into [-1, 1] keeping its direction (`clip_to_unit_box`).
 ///
+/// **Tracking a redundant source.** A source arm with N >= 3 joints reaches each point with a
+/// whole family of configurations, so the one the policy would be in is not a function of the
+/// target joints. When the mapping has `map_joints_near` (`AnalyticMapping`, `Mapping`),
+/// `T_s` then tracks it through the episode: the first `act` after `reset()` uses
+/// `map_joints(q_dst)`; each later one uses `map_joints_near(q_dst, q_pred)`, where
+/// `q_pred = clip(q_src + dq_max a_src, -pi, pi)` is where the source arm would be after the
+/// previous action (the source's own posture, moved as its policy moved it), pulled onto the target's
+/// end effector. `act` is then non-const and one `Transferred` drives one episode at a time
+/// (`evaluate` gives each episode its own copy). With N = 2, or a mapping without
+/// `map_joints_near`, `T_s` is stateless.
+///
 /// Sizes: `task_dim = Policy::obs_dim - Map::source_arm::dof`,
 /// `obs_dim = Map::target_arm::dof + task_dim`, `act_dim = Map::target_arm::dof`.
-/// `act` is `const` when the policy's `act` is (a `GaussianPolicy`), else non-const (a scripted
-/// controller with a plan); `reset()` forwards to the policy's, if it has one.
+/// `act` is `const` when the policy's `act` is (a `GaussianPolicy`) and `T_s` is stateless, else
+/// non-const; `reset()` starts an episode (it forwards to the policy's, if it has one).
 template <class Policy, ArmMapping Map>
 class Transferred {
   static constexpr int src_dof = Map::source_arm::dof;
@@ -77,6 +92,11 @@ class Transferred {
   using policy_type = Policy;                     ///< The source-arm policy.
   using mapping_type = Map;                       ///< The mapping.
   using Scalar = typename Map::Scalar;            ///< Scalar type.
+  /// True when `T_s` tracks the source configuration through an episode (see the class).
+  static constexpr bool tracks_source =
+      src_dof >= 3 && requires(const Map& m, const Vector<Scalar, dst_dof>& qd, const Vector<Scalar, src_dof>& qs) {
+        { m.map_joints_near(qd, qs) } -> std::convertible_to<Vector<Scalar, src_dof>>;
+      };
   static constexpr int task_dim = Policy::obs_dim - src_dof;  ///< Task block size.
   static constexpr int obs_dim = dst_dof + task_dim;          ///< Target observation size.
   static constexpr int act_dim = dst_dof;                     ///< Target action size.
@@ -85,33 +105,48 @@ class Transferred {
   using SourceObservation = Vector<Scalar, Policy::obs_dim>;  ///< What the policy sees.
   using SourceAction = Vector<Scalar, Policy::act_dim>;       ///< What the policy outputs.
 
-  /// `policy` acting through `map`.
-  Transferred(Policy policy, Map map) : policy_(std::move(policy)), map_(std::move(map)) {}
+  /// `policy` acting through `map`; `dq_max` (rad, > 0): the source arm's joint increment of a
+  /// unit action (its task's `dq_max`), used only when `tracks_source`.
+  Transferred(Policy policy, Map map, double dq_max = 0.1)
+      : policy_(std::move(policy)), map_(std::move(map)), dq_max_(Scalar(dq_max)) {
+    require(std::isfinite(dq_max) && dq_max > 0, "Transferred: dq_max", dq_max, "must be finite and > 0");
+  }
 
   /// The source observation the policy sees for target observation `obs`: `T_s` on the joint
-  /// block, the task block unchanged.
+  /// block (tracked, when `tracks_source`, from the last `act`), the task block unchanged.
   [[nodiscard]] SourceObservation source_observation(const Observation& obs) const {
     SourceObservation o;
-    o.template head<src_dof>() = map_.map_joints(Vector<Scalar, dst_dof>(obs.template head<dst_dof>()));
+    o.template head<src_dof>() = source_joints(Vector<Scalar, dst_dof>(obs.template head<dst_dof>()));
     o.template tail<task_dim>() = obs.template tail<task_dim>();
     return o;
   }
 
-  /// The target action for target observation `obs` (policy with a `const` `act`).
+  /// The target action for target observation `obs` (a policy with a `const` `act`, stateless `T_s`).
   [[nodiscard]] Action act(const Observation& obs) const
-    requires requires(const Policy& p, const SourceObservation& o) { p.act(o); }
+    requires(!tracks_source && requires(const Policy& p, const SourceObservation& o) { p.act(o); })
   {
-    return act_with(policy_, obs);
+    return step_with(policy_, obs).action;
   }
 
-  /// The target action for target observation `obs`.
-  [[nodiscard]] Action act(const Observation& obs) { return act_with(policy_, obs); }
+  /// The target action for target observation `obs`; advances the tracked source configuration.
+  [[nodiscard]] Action act(const Observation& obs) {
+    const Step st = step_with(policy_, obs);
+    if constexpr (tracks_source) {
+      // Where the source arm would be after its action (the environment's step, normalised units).
+      const Scalar step = dq_max_ / pi_v<Scalar>;
+      q_pred_ = (st.q_src + step * st.a_src.cwiseMax(Scalar(-1)).cwiseMin(Scalar(1))).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
+      tracking_ = true;
+    }
+    return st.action;
+  }
 
-  /// Resets the policy (when it has a `reset()`), e.g. at an episode start.
+  /// Starts an episode: forgets the tracked source configuration and resets the policy (when it
+  /// has a `reset()`).
   void reset()
-    requires requires(Policy& p) { p.reset(); }
+    requires(tracks_source || requires(Policy& p) { p.reset(); })
   {
-    policy_.reset();
+    tracking_ = false;
+    if constexpr (requires(Policy& p) { p.reset(); }) policy_.reset();
   }
 
   /// The source-arm policy.
@@ -122,24 +157,47 @@ class Transferred {
   [[nodiscard]] const Map& mapping() const noexcept { return map_; }
 
  private:
-  template <class P>
-  Action act_with(P& policy, const Observation& obs) const {
-    const Vector<Scalar, dst_dof> q_dst = obs.template head<dst_dof>();
-    SourceObservation o;
-    o.template head<src_dof>() = map_.map_joints(q_dst);
-    o.template tail<task_dim>() = obs.template tail<task_dim>();
-    const SourceAction a_src = policy.act(o);
-    Action a;
-    if constexpr (requires { map_.map_action(a_src, q_dst, Vector<Scalar, src_dof>(o.template head<src_dof>())); }) {
-      a = map_.map_action(a_src, q_dst, Vector<Scalar, src_dof>(o.template head<src_dof>()));
-    } else {
-      a = map_.map_action(a_src, q_dst);
+  using SrcJoints = Vector<Scalar, src_dof>;
+
+  // T_s at target joints q_dst (normalised): tracked from the last prediction, or stateless.
+  SrcJoints source_joints(const Vector<Scalar, dst_dof>& q_dst) const {
+    if constexpr (tracks_source) {
+      if (tracking_) return wrap_joints<Scalar, src_dof>(SrcJoints(map_.map_joints_near(q_dst, q_pred_)));
     }
-    return clip_to_unit_box<Scalar, act_dim>(a);
+    return map_.map_joints(q_dst);
+  }
+
+  struct Step {
+    Action action;        // a_dst, in [-1, 1]^M
+    SrcJoints q_src;      // T_s(q_dst), normalised
+    SourceAction a_src;   // the policy's action
+  };
+
+  template <class P>
+  Step step_with(P& policy, const Observation& obs) const {
+    const Vector<Scalar, dst_dof> q_dst = obs.template head<dst_dof>();
+    Step st;
+    st.q_src = source_joints(q_dst);
+    SourceObservation o;
+    o.template head<src_dof>() = st.q_src;
+    o.template tail<task_dim>() = obs.template tail<task_dim>();
+    st.a_src = policy.act(o);
+    Action a;
+    if constexpr (requires { map_.map_action(st.a_src, q_dst, st.q_src); }) {
+      a = map_.map_action(st.a_src, q_dst, st.q_src);
+    } else {
+      a = map_.map_action(st.a_src, q_dst);
+    }
+    st.action = clip_to_unit_box<Scalar, act_dim>(a);
+    return st;
   }
 
   Policy policy_;
   Map map_;
+  Scalar dq_max_;
+  // Tracking state (used only when tracks_source): the predicted source joints (normalised).
+  SrcJoints q_pred_ = SrcJoints::Zero();
+  bool tracking_ = false;
 };
 
 /// Compile-time check that `Transferred` type `T` fits environment `E`, with diagnostics that

@@ -165,6 +165,14 @@ class Mapping {
   [[nodiscard]] SrcJoints refine_source_joints(const DstJoints& q_dst, const SrcJoints& guess) const {
     return refine(dst_, src_, q_dst, guess);
   }
+  /// `T_s` near source joints `q_near` (normalised): the source configuration with the target
+  /// arm's end effector at `q_dst` (in units of the reach) that damped least squares reaches from
+  /// `q_near` (`IkOptions{}`), wrapped to [-1, 1). Kinematics only, no network: the step with which
+  /// `Transferred` tracks a redundant source arm, as `AnalyticMapping::map_joints_near` does.
+  [[nodiscard]] SrcJoints map_joints_near(const DstJoints& q_dst, const SrcJoints& q_near) const {
+    const typename SrcArm::Point p = dst_.end_effector(q_dst * pi_v<Scalar>) * (src_.reach() / dst_.reach());
+    return wrap_joints(SrcJoints(src_.inverse_kinematics_from(p, q_near * pi_v<Scalar>, IkOptions{}).q / pi_v<Scalar>));
+  }
   /// `T_s^-1`: target joints (normalised, wrapped to [-1, 1)) for source joints `q_src` (normalised).
   [[nodiscard]] DstJoints unmap_joints(const SrcJoints& q_src) const {
     return refine(src_, dst_, q_src, wrap_joints(tsi_.forward(q_src)));
