@@ -164,6 +164,8 @@ class Study {
     apply_overrides(cfg_, "study", a.overrides);
     apply_overrides(ppo_, "ppo", a.overrides);
     apply_overrides(mapping_, "mapping", a.overrides);
+    if (!cfg_.unn)
+      std::erase_if(methods_, [](const MethodSpec& ms) { return ms.mapping == MappingKind::unn; });
     ppo_.threads = 1;  // one thread per stage; stages run in parallel
     cfg_.validate();
     ppo_.validate();
@@ -270,10 +272,13 @@ class Study {
     std::map<std::pair<StudyTask, Method>, Stage> transfers;  // (task, method)
   };
 
-  Stage stage(const std::string& name, const std::string& text) {
-    const std::string description = concat("armxfer ", library_version, " dense_kernel_revision=",
-                                           dense_kernel_revision, " checkpoint_revision=", checkpoint_revision,
-                                           " N=", N, " M=", M, "\n", text);
+  /// A stage named `name` whose key hashes `text` after the versions; `one_arm`: the stage trains
+  /// and evaluates on one arm only, which `text` names with `arm_text`, so its key omits the
+  /// pair's sizes and studies of other pairs with that arm share it.
+  Stage stage(const std::string& name, const std::string& text, bool one_arm = false) {
+    const std::string description =
+        concat("armxfer ", library_version, " dense_kernel_revision=", dense_kernel_revision,
+               " checkpoint_revision=", checkpoint_revision, one_arm ? std::string() : concat(" N=", N, " M=", M), "\n", text);
     Stage st = make_stage(stages_, name, description);
     descriptions_[st.dir.string()] = description;
     return st;
@@ -307,12 +312,12 @@ class Study {
     for (int k = 0; k < cfg_.seeds; ++k) {
       const int s = int(cfg_.first_seed) + k;
       SeedStages ss;
-      ss.reach_src = stage(seed_name("reach-src", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)) + arm_text(true));
-      ss.reach_dst = stage(seed_name("reach-dst", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)) + arm_text(false));
+      ss.reach_src = stage(seed_name("reach-src", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)) + arm_text(true), true);
+      ss.reach_dst = stage(seed_name("reach-dst", s), ppo_text(cfg_.reach_steps, std::uint64_t(s)) + arm_text(false), true);
       ss.reach_rec = cfg_.baseline_records()
                          ? ss.reach_dst
                          : stage(seed_name("reach-rec", s),
-                                 ppo_text(cfg_.record_reach_steps, std::uint64_t(s)) + arm_text(false));
+                                 ppo_text(cfg_.record_reach_steps, std::uint64_t(s)) + arm_text(false), true);
       ss.record = stage(seed_name("record", s), concat("episodes=", cfg_.record_episodes, " seed=", s, "\n", ss.reach_src.key,
                                                        " ", ss.reach_rec.key));
       for (const MethodSpec& ms : methods_) {
@@ -325,9 +330,9 @@ class Study {
                                                    : std::string(),
                                   ss.record.key));
       }
-      ss.push_src = stage(seed_name("push-src", s), ppo_text(cfg_.src_push_steps, std::uint64_t(s)) + arm_text(true));
+      ss.push_src = stage(seed_name("push-src", s), ppo_text(cfg_.src_push_steps, std::uint64_t(s)) + arm_text(true), true);
       ss.push_scratch =
-          stage(seed_name("push-scratch", s), ppo_text(cfg_.scratch_push_steps, std::uint64_t(s)) + arm_text(false));
+          stage(seed_name("push-scratch", s), ppo_text(cfg_.scratch_push_steps, std::uint64_t(s)) + arm_text(false), true);
       for (const StudyTask task : study_tasks)
         for (const MethodSpec& ms : methods_) {
           if (!ms.transfers()) continue;
@@ -345,22 +350,24 @@ class Study {
                                    : concat(" fixed_mapping_gradient_revision=", fixed_mapping_gradient_revision),
                            "\npolicy=", pol.key, " mapping=", mk, arm_text(false)));
         }
-      const auto seed = std::uint64_t(s);
-      ss.unn_reach_src = stage(seed_name("unn-reach-src", s),
-                               concat("unn=StandardUnn\n", ppo_text(unn_ppo_config(cfg_.reach_steps, seed)), arm_text(true)));
-      ss.unn_push_src = stage(seed_name("unn-push-src", s),
-                              concat("unn=StandardUnn frozen=encoder,decoder\n",
-                                     ppo_text(unn_ppo_config(cfg_.src_push_steps, seed)), "\nbases=", ss.unn_reach_src.key,
-                                     arm_text(true)));
-      ss.unn_align = stage(seed_name("unn-align", s), concat(to_text(unn_align_config(seed), "unn_align"), "\nsource=",
-                                                             ss.unn_reach_src.key, " record=", ss.record.key));
-      for (const StudyTask task : study_tasks) {
-        const std::int64_t steps = cfg_.finetune_steps(task);
-        ss.transfers[{task, Method::unn}] = stage(
-            seed_name(concat("xfer-", task_name(task), "-unn").c_str(), s),
-            concat(ppo_text(unn_ppo_config(steps, derive_seed(seed, 500 + std::uint64_t(Method::unn)), true)),
-                   "\nfrozen=task_module\naligned=", ss.unn_align.key,
-                   task == StudyTask::push ? " push=" + ss.unn_push_src.key : ""));
+      if (cfg_.unn) {
+        const auto seed = std::uint64_t(s);
+        ss.unn_reach_src = stage(seed_name("unn-reach-src", s),
+                                 concat("unn=StandardUnn\n", ppo_text(unn_ppo_config(cfg_.reach_steps, seed)), arm_text(true)));
+        ss.unn_push_src = stage(seed_name("unn-push-src", s),
+                                concat("unn=StandardUnn frozen=encoder,decoder\n",
+                                       ppo_text(unn_ppo_config(cfg_.src_push_steps, seed)), "\nbases=", ss.unn_reach_src.key,
+                                       arm_text(true)));
+        ss.unn_align = stage(seed_name("unn-align", s), concat(to_text(unn_align_config(seed), "unn_align"), "\nsource=",
+                                                               ss.unn_reach_src.key, " record=", ss.record.key));
+        for (const StudyTask task : study_tasks) {
+          const std::int64_t steps = cfg_.finetune_steps(task);
+          ss.transfers[{task, Method::unn}] = stage(
+              seed_name(concat("xfer-", task_name(task), "-unn").c_str(), s),
+              concat(ppo_text(unn_ppo_config(steps, derive_seed(seed, 500 + std::uint64_t(Method::unn)), true)),
+                     "\nfrozen=task_module\naligned=", ss.unn_align.key,
+                     task == StudyTask::push ? " push=" + ss.unn_push_src.key : ""));
+        }
       }
       seeds_.push_back(ss);
     }
@@ -385,7 +392,7 @@ class Study {
         train_stage<Src<Task<Push>>>(ss.push_src, src_arm_, cfg_.src_push_steps, seed, prog);
       }));
     }
-    for (int k = 0; k < cfg_.seeds; ++k) {
+    for (int k = 0; k < cfg_.seeds && cfg_.unn; ++k) {
       const SeedStages& ss = seeds_[std::size_t(k)];
       const auto seed = cfg_.first_seed + std::uint64_t(k);
       unn_reach_idx.push_back(add(ss.unn_reach_src, {}, cfg_.reach_steps, [this, &ss, seed, &prog] {
@@ -419,19 +426,21 @@ class Study {
         const Method m = ms.id;
         map_idx[m] = add(ss.maps.at(m), {rec}, 0, [this, &ss, m, seed] { fit_stage(ss, m, seed); });
       }
-      const auto ua = add(ss.unn_align, {unn_reach_idx[std::size_t(k)], rec}, 0, [this, &ss, seed, &prog] {
-        unn_stage(ss.unn_align, unn_job(unn_ppo_config(cfg_.finetune_reach_steps, seed), ss, seed, prog),
-                  [](const UnnStageJob& j) { unn_align_stage<N, M>(j); });
-      });
-      for (const StudyTask task : study_tasks) {
-        const std::int64_t steps = cfg_.finetune_steps(task);
-        std::vector<std::size_t> deps{ua};
-        if (task == StudyTask::push) deps.push_back(unn_push_idx[std::size_t(k)]);
-        add(ss.transfers.at({task, Method::unn}), deps, steps, [this, &ss, task, steps, seed, &prog] {
-          const PPOConfig c = unn_ppo_config(steps, derive_seed(seed, 500 + std::uint64_t(Method::unn)), true);
-          unn_stage(ss.transfers.at({task, Method::unn}), unn_job(c, ss, seed, prog),
-                    [task](const UnnStageJob& j) { unn_transfer_stage<N, M>(j, task); });
+      if (cfg_.unn) {
+        const auto ua = add(ss.unn_align, {unn_reach_idx[std::size_t(k)], rec}, 0, [this, &ss, seed, &prog] {
+          unn_stage(ss.unn_align, unn_job(unn_ppo_config(cfg_.finetune_reach_steps, seed), ss, seed, prog),
+                    [](const UnnStageJob& j) { unn_align_stage<N, M>(j); });
         });
+        for (const StudyTask task : study_tasks) {
+          const std::int64_t steps = cfg_.finetune_steps(task);
+          std::vector<std::size_t> deps{ua};
+          if (task == StudyTask::push) deps.push_back(unn_push_idx[std::size_t(k)]);
+          add(ss.transfers.at({task, Method::unn}), deps, steps, [this, &ss, task, steps, seed, &prog] {
+            const PPOConfig c = unn_ppo_config(steps, derive_seed(seed, 500 + std::uint64_t(Method::unn)), true);
+            unn_stage(ss.transfers.at({task, Method::unn}), unn_job(c, ss, seed, prog),
+                      [task](const UnnStageJob& j) { unn_transfer_stage<N, M>(j, task); });
+          });
+        }
       }
       for (const StudyTask task : study_tasks)
         for (const MethodSpec& ms : methods_) {

@@ -38,6 +38,7 @@ struct StudyConfig {
   int eval_episodes = 100;                       ///< Episodes per evaluation.
   std::uint64_t eval_seed = 12345;               ///< Base seed of every evaluation (same episodes for all methods).
   int record_episodes = 200;                     ///< Aligned Reach episodes recorded per seed.
+  bool unn = true;                               ///< Train, transfer and report the UNN baseline (off: its stages and rows are left out).
   // The learned mappings; the defaults are those of MappingConfig::kinematic().
   int mapping_epochs = MappingConfig::kinematic().epochs;        ///< Epochs of each mapping fit.
   int mapping_restarts = MappingConfig::kinematic().restarts;    ///< Fits per learned mapping; the one whose T_s fits its held-out pairs best is kept.
@@ -132,5 +133,5 @@ struct StudyConfig {
 BOOST_HANA_ADAPT_STRUCT(armxfer::study::StudyConfig, seeds, first_seed, workers, reach_steps, record_reach_steps,
                         src_push_steps,
                         scratch_push_steps, finetune_push_steps, finetune_reach_steps, eval_points, eval_episodes,
-                        eval_seed, record_episodes, mapping_epochs, mapping_restarts, kinematic_weight, kinematic_samples, refine_iterations, refine_action, freeze_source,
+                        eval_seed, record_episodes, unn, mapping_epochs, mapping_restarts, kinematic_weight, kinematic_samples, refine_iterations, refine_action, freeze_source,
                         finetune_learning_rate, finetune_critic_warmup, finetune_freeze_mapping);

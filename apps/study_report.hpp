@@ -103,7 +103,7 @@ void Study<N, M>::report() {
                    ", T_a conditioned on the target joints, ", cfg_.refine_iterations, " IK refinement iterations at inference",
                    cfg_.refine_action ? ", T_a refined to the source action's end-effector displacement at inference." : ".");
   maps_sec.tables.push_back(mt);
-  {
+  if (cfg_.unn) {
     Table ut;
     ut.title = "UNN (LS-UNN) alignment of the target encoder and decoder: losses on held-out aligned pairs, before -> after";
     ut.header = {"term", "before", "after"};
@@ -183,7 +183,7 @@ void Study<N, M>::report() {
       scratch_ret.push_back(load_curve(st / "curve.csv", "eval/mean_return"));
       scratch_final.push_back(read_eval(st / "eval.json"));
       source_eval.push_back(read_eval((reach ? ss.reach_src : ss.push_src) / "eval.json"));
-      unn_source_eval.push_back(read_eval((reach ? ss.unn_reach_src : ss.unn_push_src) / "eval.json"));
+      if (cfg_.unn) unn_source_eval.push_back(read_eval((reach ? ss.unn_reach_src : ss.unn_push_src) / "eval.json"));
       RandomPolicy<Env<DstArm, Task<Reach>>> rr{Rng(derive_seed(cfg_.first_seed + std::uint64_t(k), 999))};
       RandomPolicy<Env<DstArm, Task<Push>>> rp{Rng(derive_seed(cfg_.first_seed + std::uint64_t(k), 999))};
       random_eval.push_back(reach ? evaluate(rr, Env<DstArm, Task<Reach>>(dst_arm_), cfg_.eval_episodes, cfg_.eval_seed)
@@ -236,7 +236,7 @@ void Study<N, M>::report() {
       js.end_object();
     };
     put_stats("source_policy_on_source_arm", source_eval, false);
-    put_stats("unn_source_policy_on_source_arm", unn_source_eval, false);
+    if (cfg_.unn) put_stats("unn_source_policy_on_source_arm", unn_source_eval, false);
     put_stats("random", random_eval, true);
 
     ReportSection sec;
@@ -259,7 +259,7 @@ void Study<N, M>::report() {
                          format_interval(ci(col(v, dist))), "", ""});
     };
     reference_row(concat("source policy on the ", N, "-DoF arm (reference)"), source_eval);
-    reference_row(concat("source UNN on the ", N, "-DoF arm (reference for unn)"), unn_source_eval);
+    if (cfg_.unn) reference_row(concat("source UNN on the ", N, "-DoF arm (reference for unn)"), unn_source_eval);
     zt.rows.push_back({label_of(Method::scratch) + concat(" (", cfg_.scratch_steps(task), " steps)"),
                        "", "", "", "1 (by definition)", "", format_interval(scratch_s),
                        format_interval(ci(col(scratch_final, retf)), 1)});
@@ -429,7 +429,7 @@ void Study<N, M>::report() {
       // The target arm pushing the ball under the best learned transfer (seed first_seed, episode 0).
       const auto policy = load_policy<Src<Task<Push>>>(seeds_[0].push_src);
       const Learned map = Learned::load(seeds_[0].maps.at(best_learned) / "mapping.bin");
-      const Transferred<std::decay_t<decltype(policy)>, Learned> tp(policy, map);
+      Transferred<std::decay_t<decltype(policy)>, Learned> tp(policy, map);  // one episode (tracks N >= 3)
       Env<DstArm, Task<Push>> env(dst_arm_);
       EpisodeRecorder rec;
       auto obs = env.reset(VecEnv<Env<DstArm, Task<Push>>>::episode_seed(cfg_.eval_seed, 0, 0));
@@ -482,7 +482,7 @@ void Study<N, M>::report() {
                                                  : std::string("no seed reaches it")),
                      speed_median >= 5 ? "yes" : "no"});
   goals.tables.push_back(gt);
-  {
+  if (cfg_.unn) {
     // UNN against full-policy transfer, per task: the same seeds, budgets and evaluations.
     Table ut;
     ut.title = "UNN against full-policy transfer through a mapping (mean over seeds; the tables below give the intervals)";
@@ -530,6 +530,15 @@ void Study<N, M>::report() {
              " iterations; learning rate ", cfg_.finetune_learning_rate, "; trained: ",
              cfg_.freeze_source ? "" : "the source policy network, ",
              cfg_.finetune_freeze_mapping ? "" : "a learned mapping's T_s and T_a networks, ", "the log-std.")};
+  if constexpr (N >= 3)
+    methods.paragraphs.push_back(concat(
+        "Tracking the source configuration (zero-shot, every mapping with IK: analytic and the learned ones): the ", N,
+        "-DoF source reaches each point with a family of configurations, so T_s follows the one the source policy "
+        "would be in. The first step uses T_s(q_target); each later one starts from the source joints moved by the "
+        "source's last action and pulls them onto the target's end effector by damped least squares. Fine-tuning uses "
+        "the stateless T_s."));
+  if (!cfg_.unn)
+    std::erase_if(methods.paragraphs, [](const std::string& p) { return p.rfind("UNN (", 0) == 0; });
   doc.sections.push_back(goals);
   for (auto& s : task_secs) doc.sections.push_back(std::move(s));
   doc.sections.push_back(maps_sec);

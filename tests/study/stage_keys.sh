@@ -87,11 +87,12 @@ def design(settings):
         for t in TASKS:
             for m in MAPPED:
                 g[n(f"xfer-{t}-{m}")] = [n(f"{t}-src")] + ([n(f"map-{m}")] if m in LEARNED else [])
-        g[n("unn-reach-src")] = []
-        g[n("unn-push-src")] = [n("unn-reach-src")]  # its frozen encoder and decoder
-        g[n("unn-align")] = [n("unn-reach-src"), n("record")]
-        g[n("xfer-reach-unn")] = [n("unn-align")]
-        g[n("xfer-push-unn")] = [n("unn-align"), n("unn-push-src")]
+        if settings["study.unn"] == "true":  # the UNN baseline's stages
+            g[n("unn-reach-src")] = []
+            g[n("unn-push-src")] = [n("unn-reach-src")]  # its frozen encoder and decoder
+            g[n("unn-align")] = [n("unn-reach-src"), n("record")]
+            g[n("xfer-reach-unn")] = [n("unn-align")]
+            g[n("xfer-push-unn")] = [n("unn-align"), n("unn-push-src")]
     return g
 
 
@@ -123,6 +124,7 @@ EFFECTS = {
     "study.eval_episodes": EVALUATED,
     "study.eval_seed": EVALUATED,
     "study.record_episodes": {"record"},
+    "study.unn": set(),  # only whether the UNN's stages exist: no other stage reads them
     "study.mapping_epochs": MAPS,
     "study.mapping_restarts": MAPS,
     "study.kinematic_weight": {"map-kinematic"},
@@ -168,7 +170,7 @@ NEW = {
     "study.seeds": "3", "study.first_seed": "2", "study.workers": "1",
     "study.reach_steps": "500000", "study.record_reach_steps": "500000", "study.src_push_steps": "1500000",
     "study.scratch_push_steps": "1500000", "study.finetune_push_steps": "300000", "study.finetune_reach_steps": "100000",
-    "study.eval_points": "3", "study.eval_episodes": "40", "study.eval_seed": "999", "study.record_episodes": "50",
+    "study.eval_points": "3", "study.eval_episodes": "40", "study.eval_seed": "999", "study.record_episodes": "50", "study.unn": "false",
     "study.mapping_epochs": "10", "study.mapping_restarts": "1", "study.kinematic_weight": "50",
     "study.kinematic_samples": "512", "study.refine_iterations": "1", "study.refine_action": "false",
     "study.freeze_source": "true", "study.finetune_learning_rate": "0.0002", "study.finetune_critic_warmup": "5",

@@ -19,7 +19,7 @@ for st in xfer-push-kinematic-s2- unn-reach-src-s2- unn-push-src-s2- unn-align-s
 done
 if ! command -v python3 > /dev/null; then echo "python3 not installed: skipping the number checks"; exit 77; fi
 python3 - "$dir" <<'PY'
-import json, sys, math
+import json, sys, math, re
 d = sys.argv[1]
 s = json.load(open(d + "/summary.json"))
 c = json.load(open(d + "/config.json"))
@@ -79,6 +79,14 @@ for f in fits:
     # ... and its key names the refinement's revision, so stages of an earlier one are not reused.
     assert ("action_refinement_revision=3\n" in desc) == ("/map-kinematic-" in f), (f, desc)
 assert c["study"]["refine_action"] is True, c["study"]
+# A stage that trains on one arm names that arm, not the pair, so studies of other pairs share it;
+# the others name the pair.
+for f in sorted(glob.glob(d + "/stages/*/stage.json")):
+    desc = json.load(open(f))["description"]
+    one_arm = re.match(r".*/stages/(reach-src|reach-dst|reach-rec|push-src|push-scratch)-s\d+-", f)
+    assert (" N=2 M=3\n" not in desc) == bool(one_arm), (f, desc.splitlines()[0])
+    if one_arm:
+        assert ("\nsource_lengths=" in desc) != ("\ntarget_lengths=" in desc), (f, desc)
 html = open(d + "/report.html").read()
 assert html.count("<figure class=\"armxfer-figure\"") >= 10 and "src=\"http" not in html
 print("quick study outputs OK")
