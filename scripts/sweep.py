@@ -3,7 +3,10 @@
 
 Runs `armxfer study --source N --target M` for each pair of the sweep (each its own results folder
 results/<out>/<pair name>/, resumable like any study: a rerun reuses every finished stage), with
---set study.seeds=SEEDS and the pair's link lengths, then writes results/<out>/sweep.md and
+--set study.seeds=SEEDS, --set study.unn=false (the table has no UNN column) and the pair's link
+lengths. Every pair's stages/ is a link to one results/<out>/stages/, so a stage that trains on one
+arm only (the Reach and Push policies of an arm, whose keys name that arm and not the pair) is
+trained once and shared by every pair with that arm. Then it writes results/<out>/sweep.md and
 sweep.json: per pair and task, the oracle's kept share of the source's zero-shot success, the
 best learned mapping's kept share, its normalised zero-shot return, and its median speed-up
 against PPO from scratch (every target step counted), each with its 95% interval over seeds.
@@ -68,8 +71,16 @@ def main():
     chosen = [p for p in PAIRS if not a.only or p[0] in a.only.split(",")]
     rows = []
     for i, (name, n, m, ls, ld) in enumerate(chosen):
+        shared = os.path.join(a.out, "stages")
+        os.makedirs(shared, exist_ok=True)
+        os.makedirs(os.path.join(a.out, name), exist_ok=True)
+        link = os.path.join(a.out, name, "stages")
+        if not os.path.lexists(link):
+            os.symlink(os.path.join("..", "stages"), link)
+        elif not os.path.samefile(link, shared):
+            sys.exit(f"{link}: exists and is not the shared {shared}; move it away to rerun the sweep")
         cmd = [a.armxfer, "study", "--source", str(n), "--target", str(m), "--out", a.out, "--name", name,
-               "--set", f"study.seeds={a.seeds}"]
+               "--set", f"study.seeds={a.seeds}", "--set", "study.unn=false"]
         if ls:
             cmd += ["--set", f"arm.source.lengths={ls}"]
         if ld:
