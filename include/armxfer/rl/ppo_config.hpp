@@ -13,27 +13,28 @@
 
 namespace armxfer {
 
-/// Every PPO hyperparameter, with documented defaults (they solve 2- and 3-DoF Reach and Push).
+/// Every PPO hyperparameter, with its default. The measurements behind the defaults are in
+/// docs/results/measurements.md, "PPO".
 struct PPOConfig {
   std::int64_t total_timesteps = 2'000'000;  ///< Environment steps of the whole run.
   int num_envs = 64;              ///< Environments stepped together (VecEnv batch).
   int n_steps = 256;              ///< Steps per environment per rollout (batch 64 x 256 = 16384).
-  int epochs = 6;                 ///< Passes over each rollout (6: as reliable as 8 on Reach and Push at 3/4 of the update's cost; README, "PPO").
+  int epochs = 6;                 ///< Passes over each rollout.
   int minibatch_size = 512;       ///< Transitions per gradient step; must divide num_envs * n_steps.
   double learning_rate = 1e-3;    ///< Adam step size at the start.
   bool anneal_lr = true;          ///< Linear decay of the learning rate to 0 over the run.
-  double gamma = 0.99;            ///< Discount factor (0.99: going the long way round a joint limit pays off; at 0.98 staying stuck is worth more).
+  double gamma = 0.99;            ///< Discount factor per step.
   double gae_lambda = 0.95;       ///< GAE lambda.
   double clip_coef = 0.2;         ///< Surrogate clipping range epsilon.
   bool clip_vloss = false;        ///< Clip the value loss around the old values (by clip_coef).
-  double ent_coef = 0.01;         ///< Entropy bonus weight (0.01: the std stays near 0.35 instead of collapsing to 0.07; 2-DoF Reach 97-98% -> 98-99% and 2-DoF Push 93-94% -> 95.5-96% on seeds 1-3; 0.02 costs Push; README, "The entropy bonus").
+  double ent_coef = 0.01;         ///< Weight of the entropy bonus in the loss.
   double vf_coef = 0.5;           ///< Value loss weight.
   double max_grad_norm = 0.5;     ///< Gradient-norm clip, applied to the policy and to the critic separately.
   double target_kl = 0.0;         ///< Stop the epochs early when approx KL exceeds this (<= 0: off).
   bool norm_adv = true;           ///< Normalise advantages per minibatch.
   bool normalize_obs = true;      ///< Running observation normalisation (saved with the policy).
   double init_log_std = -0.5;     ///< Initial log standard deviation of the Gaussian.
-  int critic_warmup_iterations = 0;  ///< First iterations in which only the critic learns (the policy and its log-std stay fixed): for fine-tuning a given policy under a fresh critic, whose first advantages are noise.
+  int critic_warmup_iterations = 0;  ///< First iterations that train only the critic (policy and log-std fixed), for fine-tuning under a fresh critic.
   int threads = 2;                ///< Threads (never changes results).
   int grad_chunks = 2;            ///< Fixed split of each minibatch (changes results; keep fixed).
   std::uint64_t seed = 1;         ///< Seed of everything random in the run.
