@@ -9,9 +9,11 @@ rm -rf "$dir"
 mkdir -p "$dir"
 printf 'clean text, &#39;quoted&#39;, colour #333, 5 issues found\n' > "$dir/clean.md"
 bash "$check" "$dir/clean.md" > /dev/null
+# The words are split so that this file itself passes the check.
 w="Sess""ion"
+i="iss""ue"
 n=0
-for line in "measured in $w 12" "two ${w}s later" "see issue 4" "see issue #4" "closes PR 7" "Issues 3 and 4"; do
+for line in "measured in $w 12" "two ${w}s later" "see $i 4" "see $i #4" "closes P""R 7" "I${i:1}s 3 and 4"; do
   n=$((n + 1))
   printf 'fine\n%s\n' "$line" > "$dir/bad$n.md"
   if out=$(bash "$check" "$dir" 2> /dev/null); then

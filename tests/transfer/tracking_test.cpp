@@ -11,6 +11,7 @@
 #include <armxfer/transfer/transferred.hpp>
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdio>
 
 using namespace armxfer;
@@ -103,7 +104,7 @@ TEST_CASE("evaluate gives each episode of a stateful policy its own reset copy",
   CHECK(again.returns == s.returns);
 }
 
-TEST_CASE("Tracking keeps >= 90% of a redundant scripted source's Push success going down; stateless keeps <= 70%",
+TEST_CASE("Tracking keeps >= 90% of a redundant scripted source's Push success going down, stateless <= 75%",
           "[transfer][tracking]") {
   const int K = 500;
   const std::uint64_t seed = 12345;
@@ -127,4 +128,32 @@ TEST_CASE("Tracking keeps >= 90% of a redundant scripted source's Push success g
   CHECK(t43 >= 0.95);
   CHECK(s32 <= 0.75);
   CHECK(s43 <= 0.75);
+}
+
+TEST_CASE("What bounds tracking going down to 2 joints: the failures end with the target's base at +-pi",
+          "[transfer][tracking]") {
+  // The 2-joint target follows the source's end-effector path, and where that path needs its base
+  // joint past +-pi it stops: going the other way round is a plan no mapping of single steps makes.
+  Transferred<ScriptedPush<Arm3>, AnalyticMapping<Arm3, Arm2>> t(ScriptedPush<Arm3>{}, AnalyticMapping<Arm3, Arm2>{});
+  using E = Env<Arm2, Task<Push>>;
+  int failures = 0, at_limit = 0;
+  for (int k = 0; k < 500; ++k) {
+    E env;
+    auto obs = env.reset(VecEnv<E>::episode_seed(12345, k, 0));
+    t.reset();
+    for (;;) {
+      const auto r = env.step(t.act(obs));
+      obs = r.observation;
+      if (r.terminated) break;
+      if (r.truncated) {
+        ++failures;
+        at_limit += std::abs(std::abs(env.q()[0]) - pi_v<float>) < 1e-3f;
+        break;
+      }
+    }
+  }
+  std::printf("scripted Push 3 -> 2, tracked: %d failures of 500, %d with the base joint at +-pi\n", failures, at_limit);
+  // Measured: 37 failures, 36 at the limit.
+  CHECK(failures > 0);
+  CHECK(at_limit >= 0.9 * failures);
 }
