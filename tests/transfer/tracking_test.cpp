@@ -104,7 +104,7 @@ TEST_CASE("evaluate gives each episode of a stateful policy its own reset copy",
   CHECK(again.returns == s.returns);
 }
 
-TEST_CASE("Tracking keeps >= 90% of a redundant scripted source's Push success going down, stateless <= 75%",
+TEST_CASE("Tracking keeps at least 85% of a redundant scripted source's Push success, stateless at most 80%",
           "[transfer][tracking]") {
   const int K = 500;
   const std::uint64_t seed = 12345;
@@ -121,13 +121,19 @@ TEST_CASE("Tracking keeps >= 90% of a redundant scripted source's Push success g
     std::printf("scripted Push %d -> %d (K=%d): source %.3f; kept: tracked %.3f, stateless %.3f\n", N, M, K, own, tr, st);
     return std::pair{tr, st};
   };
-  // Measured: 3 -> 2 0.926 / 0.690, 4 -> 3 0.982 / 0.650.
+  // Measured: 3 -> 2 0.926 / 0.690, 4 -> 3 0.982 / 0.650, 4 -> 2 0.894 / 0.600, 3 -> 4 0.996 / 0.726.
   const auto [t32, s32] = kept(std::integral_constant<int, 3>{}, std::integral_constant<int, 2>{});
   const auto [t43, s43] = kept(std::integral_constant<int, 4>{}, std::integral_constant<int, 3>{});
+  const auto [t42, s42] = kept(std::integral_constant<int, 4>{}, std::integral_constant<int, 2>{});
+  const auto [t34, s34] = kept(std::integral_constant<int, 3>{}, std::integral_constant<int, 4>{});
   CHECK(t32 >= 0.90);
   CHECK(t43 >= 0.95);
+  CHECK(t42 >= 0.85);
+  CHECK(t34 >= 0.95);
   CHECK(s32 <= 0.75);
   CHECK(s43 <= 0.75);
+  CHECK(s42 <= 0.75);
+  CHECK(s34 <= 0.8);
 }
 
 TEST_CASE("What bounds tracking going down to 2 joints: the failures end with the target's base at +-pi",
