@@ -49,6 +49,11 @@ inline constexpr int action_refinement_revision = 3;
 /// analytic): 1 = central differences with step 1e-2, 2 = the mapping's Jacobian
 /// (`DifferentiableArmMapping`).
 inline constexpr int fixed_mapping_gradient_revision = 2;
+/// The revision of the analytic mapping's target action on a tracked 2-joint target
+/// (`Transferred::follows_branch`: N >= 3, M = 2), in the key of those pairs' analytic transfer
+/// stages: 1 = `T_a`'s Jacobian form, 2 = `AnalyticMapping::map_action_on_branch`. The keys of the
+/// other pairs, whose analytic transfer is unchanged, omit it.
+inline constexpr int two_joint_target_revision = 2;
 /// The revision of the checkpoint layout the stages write and read, in every stage key: 1 = one
 /// environment state for every task, 2 = each task's own state (`Task<Tag>::State`), named in the
 /// shape tag.
@@ -137,6 +142,9 @@ class Study {
   using Dst = cli::Types<M, T>;
   using Learned = Mapping<SrcArm, DstArm>;
   using Analytic = AnalyticMapping<SrcArm, DstArm>;
+  /// Whether the analytic transfer keeps a 2-joint target to an elbow branch (its stage keys say so).
+  static constexpr bool analytic_follows_branch =
+      Transferred<typename Src<Task<Reach>>::Policy, Analytic>::follows_branch;
   using Naive = NaiveMapping<SrcArm, DstArm>;
   using Dataset = AlignedDataset<N, M>;
 
@@ -348,6 +356,9 @@ class Study {
                            // A fixed mapping (naive, analytic) has no networks to freeze.
                            learned ? concat(" freeze_mapping=", cfg_.finetune_freeze_mapping)
                                    : concat(" fixed_mapping_gradient_revision=", fixed_mapping_gradient_revision),
+                           m == Method::analytic && analytic_follows_branch
+                               ? concat(" two_joint_target_revision=", two_joint_target_revision)
+                               : std::string(),
                            "\npolicy=", pol.key, " mapping=", mk, arm_text(false)));
         }
       if (cfg_.unn) {

@@ -536,7 +536,10 @@ void Study<N, M>::report() {
         "-DoF source reaches each point with a family of configurations, so T_s follows the one the source policy "
         "would be in. The first step uses T_s(q_target); each later one starts from the source joints moved by the "
         "source's last action and pulls them onto the target's end effector by damped least squares. Fine-tuning uses "
-        "the stateless T_s."));
+        "the stateless T_s.",
+        M == 2 ? " On this 2-DoF target the analytic T_a also keeps the target to an elbow branch, which it changes "
+                 "(swinging through the straight pose) where the source's path would need the base joint past +-pi."
+               : ""));
   if (!cfg_.unn)
     std::erase_if(methods.paragraphs, [](const std::string& p) { return p.rfind("UNN (", 0) == 0; });
   doc.sections.push_back(goals);

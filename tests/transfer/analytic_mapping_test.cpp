@@ -214,3 +214,50 @@ TEST_CASE("AnalyticMapping options are validated, naming the field", "[transfer]
   CHECK_THROWS_WITH((AnalyticMapping<PlanarArm<2>, PlanarArm<3>>(PlanarArm<2>::uniform(), PlanarArm<3>::uniform(), bad)),
                     Catch::Contains("analytic_mapping.damping"));
 }
+
+TEST_CASE("AnalyticMapping's branch-keeping T_a for a 2-joint target: the Jacobian step to first order, "
+          "and the other branch where the base joint would turn through its limit",
+          "[transfer][analytic]") {
+  const AnalyticMapping<PlanarArm<3>, PlanarArm<2>> map;
+  Rng rng(31);
+  // Away from the limits, a small action gives the target step that T_a's Jacobian form gives: both
+  // move the end effector as the source's moves, one exactly, the other to first order.
+  float worst = 0;
+  int kept_branch = 0;
+  for (int k = 0; k < 200; ++k) {
+    const Vector<float, 2> qd = random_joints<2>(rng, -0.7f, 0.7f);
+    if (std::abs(qd[1]) < 0.1f) continue;  // near the straight pose both forms are damped differently
+    const Vector<float, 3> qs = map.map_joints(qd);
+    const Vector<float, 3> a = 0.2f * random_joints<3>(rng);
+    Elbow b = map.elbow_of(Vector<float, 2>(qd * pi_v<float>));
+    const Elbow b0 = b;
+    const Vector<float, 2> on_branch = map.map_action_on_branch(a, qd, qs, b);
+    kept_branch += b == b0;
+    worst = std::max(worst, (on_branch - map.map_action(a, qd, qs)).cwiseAbs().maxCoeff());
+  }
+  INFO("largest difference " << worst);
+  CHECK(worst < 0.05f);
+  CHECK(kept_branch > 150);  // every sample it was run on
+  // At the limit: base at +pi - 0.01 on the negative branch (end effector at angle pi - beta), and
+  // a source action that turns the end effector anticlockwise. The negative branch's goal needs the
+  // base past +pi; the positive branch's, 2 beta back, is reached by swinging the elbow through the
+  // straight pose. The source posture has its base well inside its range (map_joints_near from
+  // one), so the action turns it freely.
+  const Vector<float, 2> qd(1.0f - 0.01f / pi_v<float>, -0.4f);
+  const Vector<float, 3> qs = map.map_joints_near(qd, Vector<float, 3>(0.6f, 0.15f, 0.15f));
+  REQUIRE((map.source().end_effector(Vector<float, 3>(qs * pi_v<float>)) -
+           map.target().end_effector(Vector<float, 2>(qd * pi_v<float>))).norm() < 1e-4f);
+  REQUIRE(std::abs(qs[0]) < 0.9f);
+  const Vector<float, 3> turn(1.0f, 0.0f, 0.0f);
+  Elbow b = Elbow::negative;
+  const Vector<float, 2> a = map.map_action_on_branch(turn, qd, qs, b);
+  CHECK(b == Elbow::positive);
+  CHECK(a[1] > 0.5f);  // the elbow swings towards (and through) the straight pose
+  CHECK(a[0] < 0.0f);  // the base turns back, away from its limit
+  CHECK(a.cwiseAbs().maxCoeff() <= 1.0f);
+  // The same action from the middle of the range keeps the branch.
+  const Vector<float, 2> mid(0.0f, -0.4f);
+  Elbow bm = Elbow::negative;
+  static_cast<void>(map.map_action_on_branch(turn, mid, map.map_joints(mid), bm));
+  CHECK(bm == Elbow::negative);
+}

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 using namespace armxfer;
 
@@ -77,6 +78,44 @@ TEST_CASE("AnalyticMapping's Jacobians match central differences", "[transfer][g
   AnalyticMappingOptions plain;
   plain.nullspace_gain = 0;
   CHECK(worst_jacobian_error(AnalyticMapping<A2, A3>(A2::uniform(), A3::uniform(), plain), 100, 6) < 1e-5);
+}
+
+TEST_CASE("AnalyticMapping's branch-keeping T_a for a 2-joint target matches central differences",
+          "[transfer][gradient]") {
+  // d T_a / d a_src with the branch held, for 3 -> 2 and 4 -> 2 with unequal links; actions inside
+  // (-1, 1) and source joints away from the limits, where T_a is smooth.
+  auto worst = [](const auto& map, std::uint64_t seed) {
+    using Map = std::decay_t<decltype(map)>;
+    constexpr int N = Map::src_dof;
+    Rng rng(seed);
+    const double h = 1e-6;
+    double w = 0;
+    for (int k = 0; k < 200; ++k) {
+      Vector<double, 2> q;
+      Vector<double, N> a;
+      for (int i = 0; i < 2; ++i) q[i] = rng.uniform(-0.9, 0.9);
+      for (int i = 0; i < N; ++i) a[i] = rng.uniform(-0.95, 0.95);
+      const Vector<double, N> qs = map.map_joints(q);
+      Elbow b = map.elbow_of(Vector<double, 2>(q * pi_v<double>));
+      typename Map::ActionJacobian J, fd;
+      static_cast<void>(map.map_action_on_branch(a, q, qs, b, &J));
+      for (int j = 0; j < N; ++j) {
+        Vector<double, N> hi = a, lo = a;
+        hi[j] += h;
+        lo[j] -= h;
+        Elbow bh = b, bl = b;
+        fd.col(j) = (map.map_action_on_branch(hi, q, qs, bh) - map.map_action_on_branch(lo, q, qs, bl)) / (2 * h);
+        if (bh != b || bl != b) fd.col(j) = J.col(j);  // the branch changed between the two: not smooth there
+      }
+      w = std::max(w, (J - fd).cwiseAbs().maxCoeff() / std::max(1.0, fd.cwiseAbs().maxCoeff()));
+    }
+    return w;
+  };
+  const double e32 = worst(AnalyticMapping<A3, A2>(), 7);
+  const double e42 = worst(AnalyticMapping<A4, A2>(A4::uniform(), A2({0.6, 0.4})), 8);
+  INFO("3->2 " << e32 << ", 4->2 " << e42);
+  CHECK(e32 < 1e-5);
+  CHECK(e42 < 1e-5);
 }
 
 TEST_CASE("the learned Mapping's Jacobians match central differences", "[transfer][gradient]") {

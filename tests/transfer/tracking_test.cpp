@@ -44,6 +44,14 @@ struct StatelessMapping {
   }
 };
 
+// AnalyticMapping without map_action_on_branch: the tracked T_s with T_a's Jacobian form.
+template <class M>
+struct TrackedJacobianMapping : StatelessMapping<M> {
+  auto map_joints_near(const Vector<typename M::Scalar, M::dst_dof>& q, const Vector<typename M::Scalar, M::src_dof>& prev) const {
+    return this->m.map_joints_near(q, prev);
+  }
+};
+
 // A source Reach policy that only moves the 3-joint arm in its null space (the end effector stays).
 struct NullSpacePolicy {
   static constexpr int obs_dim = 5;
@@ -65,6 +73,13 @@ static_assert(Transferred<ScriptedReach<Arm3>, Mapping<Arm3, Arm4>>::tracks_sour
 static_assert(!Transferred<ScriptedReach<Arm2>, AnalyticMapping<Arm2, Arm3>>::tracks_source);  // N = 2: no family
 static_assert(!Transferred<ScriptedReach<Arm3>, NaiveMapping<Arm3, Arm2>>::tracks_source);    // no map_joints_near
 static_assert(!Transferred<ScriptedReach<Arm3>, StatelessMapping<AnalyticMapping<Arm3, Arm2>>>::tracks_source);
+static_assert(Transferred<ScriptedReach<Arm3>, AnalyticMapping<Arm3, Arm2>>::follows_branch);
+static_assert(Transferred<ScriptedReach<Arm4>, AnalyticMapping<Arm4, Arm2>>::follows_branch);
+static_assert(!Transferred<ScriptedReach<Arm3>, AnalyticMapping<Arm3, Arm4>>::follows_branch);  // M >= 3: T_a's null space
+static_assert(!Transferred<ScriptedReach<Arm2>, AnalyticMapping<Arm2, Arm2>>::follows_branch);  // not tracked
+static_assert(!Transferred<ScriptedReach<Arm3>, Mapping<Arm3, Arm2>>::follows_branch);          // no map_action_on_branch
+static_assert(Transferred<ScriptedReach<Arm3>, TrackedJacobianMapping<AnalyticMapping<Arm3, Arm2>>>::tracks_source);
+static_assert(!Transferred<ScriptedReach<Arm3>, TrackedJacobianMapping<AnalyticMapping<Arm3, Arm2>>>::follows_branch);
 
 TEST_CASE("A tracked T_s follows the source policy's null-space motion and keeps the target's end effector",
           "[transfer][tracking]") {
@@ -104,31 +119,31 @@ TEST_CASE("evaluate gives each episode of a stateful policy its own reset copy",
   CHECK(again.returns == s.returns);
 }
 
-TEST_CASE("Tracking keeps at least 85% of a redundant scripted source's Push success, stateless at most 80%",
+TEST_CASE("Tracking keeps at least 90% of a redundant scripted source's Push success, stateless at most 80%",
           "[transfer][tracking]") {
   const int K = 500;
   const std::uint64_t seed = 12345;
   auto kept = [&]<int N, int M>(std::integral_constant<int, N>, std::integral_constant<int, M>) {
     using Src = PlanarArm<N>;
     using Dst = PlanarArm<M>;
+    using Map = AnalyticMapping<Src, Dst>;
     const ScriptedPush<Src> ctl;
     const double own = evaluate(ctl, Env<Src, Task<Push>>{}, K, seed).success_rate;
-    const Transferred<ScriptedPush<Src>, AnalyticMapping<Src, Dst>> tracked(ctl, AnalyticMapping<Src, Dst>{});
-    const Transferred<ScriptedPush<Src>, StatelessMapping<AnalyticMapping<Src, Dst>>> stateless(
-        ctl, StatelessMapping<AnalyticMapping<Src, Dst>>{AnalyticMapping<Src, Dst>{}});
+    const Transferred<ScriptedPush<Src>, Map> tracked(ctl, Map{});
+    const Transferred<ScriptedPush<Src>, StatelessMapping<Map>> stateless(ctl, StatelessMapping<Map>{Map{}});
     const double tr = evaluate(tracked, Env<Dst, Task<Push>>{}, K, seed).success_rate / own;
     const double st = evaluate(stateless, Env<Dst, Task<Push>>{}, K, seed).success_rate / own;
     std::printf("scripted Push %d -> %d (K=%d): source %.3f; kept: tracked %.3f, stateless %.3f\n", N, M, K, own, tr, st);
     return std::pair{tr, st};
   };
-  // Measured: 3 -> 2 0.926 / 0.690, 4 -> 3 0.982 / 0.650, 4 -> 2 0.894 / 0.600, 3 -> 4 0.996 / 0.726.
+  // Measured: 3 -> 2 0.944 / 0.690, 4 -> 3 0.982 / 0.650, 4 -> 2 0.918 / 0.600, 3 -> 4 0.996 / 0.726.
   const auto [t32, s32] = kept(std::integral_constant<int, 3>{}, std::integral_constant<int, 2>{});
   const auto [t43, s43] = kept(std::integral_constant<int, 4>{}, std::integral_constant<int, 3>{});
   const auto [t42, s42] = kept(std::integral_constant<int, 4>{}, std::integral_constant<int, 2>{});
   const auto [t34, s34] = kept(std::integral_constant<int, 3>{}, std::integral_constant<int, 4>{});
   CHECK(t32 >= 0.90);
   CHECK(t43 >= 0.95);
-  CHECK(t42 >= 0.85);
+  CHECK(t42 >= 0.90);
   CHECK(t34 >= 0.95);
   CHECK(s32 <= 0.75);
   CHECK(s43 <= 0.75);
@@ -136,30 +151,39 @@ TEST_CASE("Tracking keeps at least 85% of a redundant scripted source's Push suc
   CHECK(s34 <= 0.8);
 }
 
-TEST_CASE("What bounds tracking going down to 2 joints: the failures end with the target's base at +-pi",
+TEST_CASE("A 2-joint target that keeps to a branch goes round its base joint's limit, where T_a's Jacobian form stops",
           "[transfer][tracking]") {
-  // The 2-joint target follows the source's end-effector path, and where that path needs its base
-  // joint past +-pi it stops: going the other way round is a plan no mapping of single steps makes.
-  Transferred<ScriptedPush<Arm3>, AnalyticMapping<Arm3, Arm2>> t(ScriptedPush<Arm3>{}, AnalyticMapping<Arm3, Arm2>{});
+  // Both track the source; with the Jacobian form, the target stops where the source's end-effector
+  // path needs its base past +-pi. Keeping to a branch, it swings onto the other one there.
   using E = Env<Arm2, Task<Push>>;
-  int failures = 0, at_limit = 0;
-  for (int k = 0; k < 500; ++k) {
-    E env;
-    auto obs = env.reset(VecEnv<E>::episode_seed(12345, k, 0));
-    t.reset();
-    for (;;) {
-      const auto r = env.step(t.act(obs));
-      obs = r.observation;
-      if (r.terminated) break;
-      if (r.truncated) {
-        ++failures;
-        at_limit += std::abs(std::abs(env.q()[0]) - pi_v<float>) < 1e-3f;
-        break;
+  auto run = [](auto t) {
+    int failures = 0, at_limit = 0;
+    for (int k = 0; k < 500; ++k) {
+      E env;
+      auto obs = env.reset(VecEnv<E>::episode_seed(12345, k, 0));
+      t.reset();
+      for (;;) {
+        const auto r = env.step(t.act(obs));
+        obs = r.observation;
+        if (r.terminated) break;
+        if (r.truncated) {
+          ++failures;
+          at_limit += std::abs(std::abs(env.q()[0]) - pi_v<float>) < 1e-3f;
+          break;
+        }
       }
     }
-  }
-  std::printf("scripted Push 3 -> 2, tracked: %d failures of 500, %d with the base joint at +-pi\n", failures, at_limit);
-  // Measured: 37 failures, 36 at the limit.
-  CHECK(failures > 0);
-  CHECK(at_limit >= 0.9 * failures);
+    return std::pair{failures, at_limit};
+  };
+  using Map = AnalyticMapping<Arm3, Arm2>;
+  const auto [f_branch, l_branch] = run(Transferred<ScriptedPush<Arm3>, Map>(ScriptedPush<Arm3>{}, Map{}));
+  const auto [f_jac, l_jac] = run(Transferred<ScriptedPush<Arm3>, TrackedJacobianMapping<Map>>(
+      ScriptedPush<Arm3>{}, TrackedJacobianMapping<Map>{{Map{}}}));
+  std::printf("scripted Push 3 -> 2, tracked, 500 episodes: keeping to a branch %d failures (%d with the base at +-pi), "
+              "Jacobian form %d (%d)\n", f_branch, l_branch, f_jac, l_jac);
+  // Measured: keeping to a branch 28 failures (0 at the limit), the Jacobian form 37 (36).
+  CHECK(f_jac > 0);
+  CHECK(l_jac >= 0.9 * f_jac);  // the Jacobian form's failures are at the limit ...
+  CHECK(l_branch <= 0.2 * l_jac);  // ... and keeping to a branch removes most of them
+  CHECK(f_branch < f_jac);
 }

@@ -56,10 +56,9 @@ TEST_CASE("Zero-shot Reach: ScriptedReach<2> through AnalyticMapping keeps >= 95
               r32.rate(), r32.mean_length);
   CHECK(r23.rate() >= 0.95 * base.rate());
   CHECK(r25.rate() >= 0.95 * base.rate());
-  // 3 -> 2 tracks the redundant source's configuration (0.947 measured; tracking_test.cpp has the
-  // stateless comparison), but the 2-joint target stops where its base joint reaches +-pi and the
-  // source's path needs it further. A regression bound 0.05 below the rate printed above.
-  CHECK(r32.rate() >= 0.89);
+  // 3 -> 2 tracks the redundant source's configuration and keeps the 2-joint target to an elbow
+  // branch (0.967 measured; tracking_test.cpp has the comparisons). The bound keeps 95% of the source.
+  CHECK(r32.rate() >= 0.95 * base3.rate());
 }
 
 TEST_CASE("Zero-shot Push: ScriptedPush<2> through AnalyticMapping<2, 3> keeps >= 95% of its own success",

@@ -32,16 +32,27 @@
 ///   success 0.94 / 0.93 with g = 0 and no limit locking, 0.97 / 0.95 with both.
 /// - `T_s^-1` (`unmap_joints`) and `T_a^-1` (`unmap_action`): the same with the roles swapped (the
 ///   elbow rule reads the source arm's curl).
+/// - **A 2-joint target that keeps to a branch** (`map_action_on_branch`, M = 2): the target
+///   action towards the target configuration, on elbow branch b, whose end effector is where the
+///   source's action takes the source's: `a_d = box((IK_d(p_next, b) - q_d) / dq_max)` with
+///   `p_next = FK_s(clip(q_s + dq_max a_s, -pi, pi)) R_d / R_s` (`box`: `clip_to_unit_box`). A
+///   2-joint arm with its base joint at +-pi cannot turn further, and the other branch reaches the
+///   same point with the base 2 beta away (beta the angle at the base between the first link and
+///   the end effector). So b changes only where the short way round to `IK_d(p_next, b)` would
+///   turn the base through +-pi and the other branch's does not; the arm then swings through the
+///   straight pose onto it, and stays there until the same happens again. `Transferred` uses it
+///   when it tracks the source (N >= 3).
 ///
 /// **Continuity.** Along a smooth target trajectory `T_s` is continuous wherever the elbow rule
 /// keeps its sign; where the target's curl changes sign, both source branches coincide only if
 /// the arm passes through the straight pose (|p| = R). For M >= 3 a target can change its curl
 /// sign away from that pose (e.g. `q = (0, 0.5, -0.5)`), and no stateless branch rule can be
 /// continuous everywhere; `map_joints_near` keeps the branch of a previous source configuration
-/// instead (`Transferred` uses it to track a redundant source through an episode). The source base angle also wraps at +-pi (the joint limits) as the environment's does.
+/// instead (`Transferred` uses it to track a redundant source through an episode).
 #include <armxfer/core/error.hpp>
 #include <armxfer/core/math.hpp>
 #include <armxfer/core/types.hpp>
+#include <armxfer/kinematics/angles.hpp>
 #include <armxfer/kinematics/damped_inverse.hpp>
 #include <armxfer/kinematics/joint_limits.hpp>
 #include <armxfer/kinematics/planar_arm.hpp>
@@ -116,10 +127,11 @@ class AnalyticMapping {
   }
 
   /// `T_s` keeping the branch of `q_src_prev` (normalised): damped least squares warm-started
-  /// from it (N >= 3), or the closed-form branch nearer to it (N = 2). Continuous along a
-  /// trajectory when called with the previous result.
+  /// from it (N >= 3), or the closed-form branch nearer to it (N = 2); wrapped to [-1, 1) as
+  /// `Mapping::map_joints_near` is. Continuous along a trajectory when called with the previous
+  /// result.
   [[nodiscard]] SrcJoints map_joints_near(const DstJoints& q_dst, const SrcJoints& q_src_prev) const {
-    return transfer_joints_near(dst_, src_, q_dst, q_src_prev);
+    return wrap_joints<Scalar, src_dof>(transfer_joints_near(dst_, src_, q_dst, q_src_prev));
   }
 
   /// `T_s^-1`: the target joints (normalised) whose end effector matches source joints `q_src`.
@@ -141,6 +153,53 @@ class AnalyticMapping {
   [[nodiscard]] DstAction map_action(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src,
                                      ActionJacobian* J = nullptr) const {
     return transfer_action(src_, dst_, a_src, q_src, q_dst, J);
+  }
+
+  /// `T_a` for a 2-joint target keeping to elbow branch `branch` (see this file's description):
+  /// the target action towards `IK_d(p_next, branch)`, where `p_next` is the source's end
+  /// effector after `a_src` from source joints `q_src` (normalised, e.g. `map_joints_near`'s), at
+  /// target joints `q_dst` (normalised). `branch` is updated: to the other branch where the short way round to
+  /// the goal would turn the base joint through +-pi and the other branch's would not. `J`
+  /// (optional): `d T_a / d a_src` at fixed joints, with the branch held.
+  [[nodiscard]] DstAction map_action_on_branch(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src,
+                                               Elbow& branch, ActionJacobian* J = nullptr) const
+    requires(dst_dof == 2)
+  {
+    const Scalar dq = Scalar(opt_.dq_max);
+    const typename SrcArm::Configuration raw = q_src * pi_v<Scalar> + dq * a_src.cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
+    const typename SrcArm::Configuration next = SrcArm::clamp_to_limits(raw);
+    const Scalar rr = dst_.reach() / src_.reach();
+    const typename DstArm::Point p = src_.end_effector(next) * rr;
+    const typename DstArm::Configuration q = q_dst * pi_v<Scalar>;
+    // The short way round from q to the goal turns the base through +-pi (the goal's base is in
+    // [-pi, pi], so the straight joint-space move is the long way round).
+    auto blocked = [&](const typename DstArm::Configuration& g) { return std::abs(g[0] - q[0]) > pi_v<Scalar>; };
+    typename DstArm::IkJacobian G;
+    typename DstArm::Configuration goal = dst_.inverse_kinematics(p, branch, opt_.ik, J ? &G : nullptr).q;
+    if (blocked(goal)) {
+      const Elbow other = branch == Elbow::positive ? Elbow::negative : Elbow::positive;
+      typename DstArm::IkJacobian Go;
+      const typename DstArm::Configuration alt = dst_.inverse_kinematics(p, other, opt_.ik, J ? &Go : nullptr).q;
+      if (!blocked(alt)) {
+        branch = other;
+        goal = alt;
+        if (J) G = Go;
+      }
+    }
+    const DstAction step = (goal - q) / dq;
+    Eigen::Matrix<Scalar, dst_dof, dst_dof> d_box;
+    const DstAction out = clip_to_unit_box<Scalar, dst_dof>(step, J ? &d_box : nullptr);
+    if (J) {
+      // d step / d a = G dp / da / dq, dp / da = rr J_s(next) d next / da, d next / da = dq on the
+      // joints that neither the action's clip nor the limits hold.
+      Eigen::Matrix<Scalar, 2, src_dof> dp = rr * src_.jacobian(next);
+      for (int j = 0; j < src_dof; ++j) {
+        const bool free = std::abs(a_src[j]) < Scalar(1) && raw[j] > SrcArm::q_min && raw[j] < SrcArm::q_max;
+        dp.col(j) *= free ? dq : Scalar(0);
+      }
+      *J = d_box * (G * dp / dq);
+    }
+    return out;
   }
 
   /// `T_a^-1`: the source action moving the end effector as `a_dst` moves the target's, at source

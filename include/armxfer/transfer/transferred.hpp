@@ -15,7 +15,7 @@
 #include <armxfer/core/error.hpp>
 #include <armxfer/core/size_check.hpp>
 #include <armxfer/core/types.hpp>
-#include <armxfer/kinematics/angles.hpp>
+#include <armxfer/kinematics/planar_arm.hpp>
 #include <armxfer/transfer/arm_mapping.hpp>
 
 #include <Eigen/Core>
@@ -77,6 +77,11 @@ ARMXFER_SIZE_CHECK_EQUAL(SizesAgreePolicyTaskDimVsEnvTaskDim,
 /// (`evaluate` gives each episode its own copy). With N = 2, or a mapping without
 /// `map_joints_near`, `T_s` is stateless.
 ///
+/// **A 2-joint target keeps to a branch.** When the source is tracked and the mapping has
+/// `map_action_on_branch` (`AnalyticMapping` with M = 2), `T_a` is that: the episode starts on the
+/// target's own elbow branch (the sign of q2, zero counting as positive), and the mapping changes
+/// it where the base joint would have to turn through its limit.
+///
 /// Sizes: `task_dim = Policy::obs_dim - Map::source_arm::dof`,
 /// `obs_dim = Map::target_arm::dof + task_dim`, `act_dim = Map::target_arm::dof`.
 /// `act` is `const` when the policy's `act` is (a `GaussianPolicy`) and `T_s` is stateless, else
@@ -96,6 +101,12 @@ class Transferred {
   static constexpr bool tracks_source =
       src_dof >= 3 && requires(const Map& m, const Vector<Scalar, dst_dof>& qd, const Vector<Scalar, src_dof>& qs) {
         { m.map_joints_near(qd, qs) } -> std::convertible_to<Vector<Scalar, src_dof>>;
+      };
+  /// True when `T_a` keeps the target to an elbow branch through an episode (see the class).
+  static constexpr bool follows_branch =
+      tracks_source && requires(const Map& m, const Vector<Scalar, src_dof>& a, const Vector<Scalar, dst_dof>& qd,
+                                const Vector<Scalar, src_dof>& qs, Elbow& b) {
+        { m.map_action_on_branch(a, qd, qs, b) } -> std::convertible_to<Vector<Scalar, dst_dof>>;
       };
   static constexpr int task_dim = Policy::obs_dim - src_dof;  ///< Task block size.
   static constexpr int obs_dim = dst_dof + task_dim;          ///< Target observation size.
@@ -135,6 +146,7 @@ class Transferred {
       // Where the source arm would be after its action (the environment's step, normalised units).
       const Scalar step = dq_max_ / pi_v<Scalar>;
       q_pred_ = (st.q_src + step * st.a_src.cwiseMax(Scalar(-1)).cwiseMin(Scalar(1))).cwiseMax(Scalar(-1)).cwiseMin(Scalar(1));
+      branch_ = st.branch;
       tracking_ = true;
     }
     return st.action;
@@ -162,7 +174,7 @@ class Transferred {
   // T_s at target joints q_dst (normalised): tracked from the last prediction, or stateless.
   SrcJoints source_joints(const Vector<Scalar, dst_dof>& q_dst) const {
     if constexpr (tracks_source) {
-      if (tracking_) return wrap_joints<Scalar, src_dof>(SrcJoints(map_.map_joints_near(q_dst, q_pred_)));
+      if (tracking_) return map_.map_joints_near(q_dst, q_pred_);
     }
     return map_.map_joints(q_dst);
   }
@@ -171,6 +183,7 @@ class Transferred {
     Action action;        // a_dst, in [-1, 1]^M
     SrcJoints q_src;      // T_s(q_dst), normalised
     SourceAction a_src;   // the policy's action
+    Elbow branch;         // the target's elbow branch after the step (used only when follows_branch)
   };
 
   template <class P>
@@ -183,7 +196,12 @@ class Transferred {
     o.template tail<task_dim>() = obs.template tail<task_dim>();
     st.a_src = policy.act(o);
     Action a;
-    if constexpr (requires { map_.map_action(st.a_src, q_dst, st.q_src); }) {
+    st.branch = branch_;
+    if constexpr (follows_branch) {
+      // The episode starts on the target's own branch (AnalyticMapping::elbow_of's rule).
+      if (!tracking_) st.branch = q_dst.template tail<dst_dof - 1>().sum() >= Scalar(0) ? Elbow::positive : Elbow::negative;
+      a = map_.map_action_on_branch(st.a_src, q_dst, st.q_src, st.branch);
+    } else if constexpr (requires { map_.map_action(st.a_src, q_dst, st.q_src); }) {
       a = map_.map_action(st.a_src, q_dst, st.q_src);
     } else {
       a = map_.map_action(st.a_src, q_dst);
@@ -197,6 +215,7 @@ class Transferred {
   Scalar dq_max_;
   // Tracking state (used only when tracks_source): the predicted source joints (normalised).
   SrcJoints q_pred_ = SrcJoints::Zero();
+  Elbow branch_ = Elbow::positive;  // the target's elbow branch (used only when follows_branch)
   bool tracking_ = false;
 };
 
