@@ -7,7 +7,8 @@ results/<out>/<pair name>/, resumable like any study: a rerun reuses every finis
 lengths. Every pair's stages/ is a link to one results/<out>/stages/, so a stage that trains on one
 arm only (the Reach and Push policies of an arm, whose keys name that arm and not the pair) is
 trained once and shared by every pair with that arm. Then it writes results/<out>/sweep.md and
-sweep.json: per pair and task, the oracle's kept share of the source's zero-shot success, the
+sweep.json, with a row for every pair of the sweep whose study has finished in results/<out>/ (so a
+rerun of some pairs with --only keeps the others' rows): per pair and task, the oracle's kept share of the source's zero-shot success, the
 best learned mapping's kept share, its normalised zero-shot return, and its median speed-up
 against PPO from scratch (every target step counted), each with its 95% interval over seeds.
 
@@ -69,7 +70,6 @@ def main():
     if a.seeds < 3:
         sys.exit("--seeds: at least 3, for intervals")
     chosen = [p for p in PAIRS if not a.only or p[0] in a.only.split(",")]
-    rows = []
     for i, (name, n, m, ls, ld) in enumerate(chosen):
         shared = os.path.join(a.out, "stages")
         os.makedirs(shared, exist_ok=True)
@@ -89,7 +89,13 @@ def main():
             cmd += ["--set", o]
         print(f"[sweep] pair {i + 1}/{len(chosen)} {name}: {' '.join(cmd)}", flush=True)
         subprocess.run(cmd, check=True)
-        s = json.load(open(os.path.join(a.out, name, "summary.json")))
+    rows = []
+    for name, *_ in PAIRS:
+        path = os.path.join(a.out, name, "summary.json")
+        if not os.path.exists(path):
+            print(f"[sweep] {name}: no finished study in {a.out}, left out of the table", flush=True)
+            continue
+        s = json.load(open(path))
         for task in TASKS:
             rows.append(row(name, task, s["tasks"][task]))
     lines = ["| pair | task | source success | oracle kept | best learned | kept | normalised return | speed-up (median) |",

@@ -23,3 +23,7 @@ if(TARGET armxfer_cli)
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/stage_keys.sh $<TARGET_FILE:armxfer_cli> ${PROJECT_BINARY_DIR}/study-stage-keys)
   set_tests_properties(study/plan_stage_keys PROPERTIES LABELS study TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
+# The sweep's table (scripts/sweep.py), with a stand-in for armxfer: needs no build.
+add_test(NAME study/sweep_table_keeps_finished_pairs
+         COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/sweep_table.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/study-sweep-table)
+set_tests_properties(study/sweep_table_keeps_finished_pairs PROPERTIES LABELS study TIMEOUT 120 SKIP_RETURN_CODE 77)
