@@ -158,9 +158,9 @@ class AnalyticMapping {
   /// `T_a` for a 2-joint target keeping to elbow branch `branch` (see this file's description):
   /// the target action towards `IK_d(p_next, branch)`, where `p_next` is the source's end
   /// effector after `a_src` from source joints `q_src` (normalised, e.g. `map_joints_near`'s), at
-  /// target joints `q_dst` (normalised). `branch` is updated: to the other branch where the short way round to
-  /// the goal would turn the base joint through +-pi and the other branch's would not. `J`
-  /// (optional): `d T_a / d a_src` at fixed joints, with the branch held.
+  /// target joints `q_dst` (normalised). `branch` is updated: to the other branch where the short
+  /// way round to the goal would turn the base joint through +-pi and the other branch's would
+  /// not. `J` (optional): `d T_a / d a_src` at fixed joints, with the branch held.
   [[nodiscard]] DstAction map_action_on_branch(const SrcAction& a_src, const DstJoints& q_dst, const SrcJoints& q_src,
                                                Elbow& branch, ActionJacobian* J = nullptr) const
     requires(dst_dof == 2)
@@ -210,8 +210,8 @@ class AnalyticMapping {
     return transfer_action(dst_, src_, a_dst, unmap_joints(q_src), q_src, J);
   }
 
-  /// The elbow branch the rule picks for configuration `q` (rad) of any arm: the sign of
-  /// `sum(q[1..])`, zero counting as positive.
+  /// The elbow branch the rule picks for configuration `q` (rad, or normalised: the sign is the
+  /// same) of any arm: the sign of `sum(q[1..])`, zero counting as positive.
   template <int K>
   [[nodiscard]] static Elbow elbow_of(const Vector<Scalar, K>& q) noexcept {
     return q.template tail<K - 1>().sum() >= Scalar(0) ? Elbow::positive : Elbow::negative;

@@ -78,9 +78,9 @@ ARMXFER_SIZE_CHECK_EQUAL(SizesAgreePolicyTaskDimVsEnvTaskDim,
 /// `map_joints_near`, `T_s` is stateless.
 ///
 /// **A 2-joint target keeps to a branch.** When the source is tracked and the mapping has
-/// `map_action_on_branch` (`AnalyticMapping` with M = 2), `T_a` is that: the episode starts on the
-/// target's own elbow branch (the sign of q2, zero counting as positive), and the mapping changes
-/// it where the base joint would have to turn through its limit.
+/// `map_action_on_branch` and `elbow_of` (`AnalyticMapping` with M = 2), `T_a` is that: the episode
+/// starts on the target's own elbow branch (`elbow_of(q_dst)`), and the mapping changes it where
+/// the base joint would have to turn through its limit.
 ///
 /// Sizes: `task_dim = Policy::obs_dim - Map::source_arm::dof`,
 /// `obs_dim = Map::target_arm::dof + task_dim`, `act_dim = Map::target_arm::dof`.
@@ -107,6 +107,7 @@ class Transferred {
       tracks_source && requires(const Map& m, const Vector<Scalar, src_dof>& a, const Vector<Scalar, dst_dof>& qd,
                                 const Vector<Scalar, src_dof>& qs, Elbow& b) {
         { m.map_action_on_branch(a, qd, qs, b) } -> std::convertible_to<Vector<Scalar, dst_dof>>;
+        { m.elbow_of(qd) } -> std::convertible_to<Elbow>;
       };
   static constexpr int task_dim = Policy::obs_dim - src_dof;  ///< Task block size.
   static constexpr int obs_dim = dst_dof + task_dim;          ///< Target observation size.
@@ -198,8 +199,7 @@ class Transferred {
     Action a;
     st.branch = branch_;
     if constexpr (follows_branch) {
-      // The episode starts on the target's own branch (AnalyticMapping::elbow_of's rule).
-      if (!tracking_) st.branch = q_dst.template tail<dst_dof - 1>().sum() >= Scalar(0) ? Elbow::positive : Elbow::negative;
+      if (!tracking_) st.branch = map_.elbow_of(q_dst);  // the episode starts on the target's own branch
       a = map_.map_action_on_branch(st.a_src, q_dst, st.q_src, st.branch);
     } else if constexpr (requires { map_.map_action(st.a_src, q_dst, st.q_src); }) {
       a = map_.map_action(st.a_src, q_dst, st.q_src);
