@@ -8,9 +8,10 @@ lengths. Every pair's stages/ is a link to one results/<out>/stages/, so a stage
 arm only (the Reach and Push policies of an arm, whose keys name that arm and not the pair) is
 trained once and shared by every pair with that arm. Then it writes results/<out>/sweep.md and
 sweep.json, with a row for every pair of the sweep whose study has finished in results/<out>/ (so a
-rerun of some pairs with --only keeps the others' rows): per pair and task, the oracle's kept share of the source's zero-shot success, the
-best learned mapping's kept share, its normalised zero-shot return, and its median speed-up
-against PPO from scratch (every target step counted), each with its 95% interval over seeds.
+rerun of some pairs with --only keeps the others' rows): per pair and task, the oracle's kept
+share of the source's zero-shot success, the best learned mapping's kept share, its normalised
+zero-shot return, and its median speed-up against PPO from scratch (every target step counted),
+each with its 95% interval over seeds.
 
 The program must have the two-arm commands for every pair: configure it with
   cmake --preset release -DARMXFER_CLI_PAIRS="2:3;3:2;2:4;4:2;3:4;4:3;2:5"

@@ -223,7 +223,7 @@ TEST_CASE("AnalyticMapping's branch-keeping T_a for a 2-joint target: the Jacobi
   // Away from the limits, a small action gives the target step that T_a's Jacobian form gives: both
   // move the end effector as the source's moves, one exactly, the other to first order.
   float worst = 0;
-  int kept_branch = 0;
+  int runs = 0, kept_branch = 0;
   for (int k = 0; k < 200; ++k) {
     const Vector<float, 2> qd = random_joints<2>(rng, -0.7f, 0.7f);
     if (std::abs(qd[1]) < 0.1f) continue;  // near the straight pose both forms are damped differently
@@ -232,12 +232,15 @@ TEST_CASE("AnalyticMapping's branch-keeping T_a for a 2-joint target: the Jacobi
     Elbow b = map.elbow_of(Vector<float, 2>(qd * pi_v<float>));
     const Elbow b0 = b;
     const Vector<float, 2> on_branch = map.map_action_on_branch(a, qd, qs, b);
+    ++runs;
     kept_branch += b == b0;
     worst = std::max(worst, (on_branch - map.map_action(a, qd, qs)).cwiseAbs().maxCoeff());
   }
-  INFO("largest difference " << worst);
-  CHECK(worst < 0.05f);
-  CHECK(kept_branch > 150);  // every sample it was run on
+  std::printf("branch-keeping T_a against the Jacobian form, %d samples: largest difference %.4f, branch kept %d\n",
+              runs, worst, kept_branch);
+  CHECK(worst < 0.005f);  // 0.0020 measured
+  CHECK(runs > 150);
+  CHECK(kept_branch == runs);  // away from the limits the branch never changes
   // At the limit: base at +pi - 0.01 on the negative branch (end effector at angle pi - beta), and
   // a source action that turns the end effector anticlockwise. The negative branch's goal needs the
   // base past +pi; the positive branch's, 2 beta back, is reached by swinging the elbow through the

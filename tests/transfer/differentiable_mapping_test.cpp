@@ -10,7 +10,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <type_traits>
+#include <utility>
 
 using namespace armxfer;
 
@@ -90,6 +92,7 @@ TEST_CASE("AnalyticMapping's branch-keeping T_a for a 2-joint target matches cen
     Rng rng(seed);
     const double h = 1e-6;
     double w = 0;
+    int switched = 0;
     for (int k = 0; k < 200; ++k) {
       Vector<double, 2> q;
       Vector<double, N> a;
@@ -105,17 +108,19 @@ TEST_CASE("AnalyticMapping's branch-keeping T_a for a 2-joint target matches cen
         lo[j] -= h;
         Elbow bh = b, bl = b;
         fd.col(j) = (map.map_action_on_branch(hi, q, qs, bh) - map.map_action_on_branch(lo, q, qs, bl)) / (2 * h);
-        if (bh != b || bl != b) fd.col(j) = J.col(j);  // the branch changed between the two: not smooth there
+        switched += bh != b || bl != b;  // where the branch changes T_a is not smooth
       }
       w = std::max(w, (J - fd).cwiseAbs().maxCoeff() / std::max(1.0, fd.cwiseAbs().maxCoeff()));
     }
-    return w;
+    return std::pair{w, switched};
   };
-  const double e32 = worst(AnalyticMapping<A3, A2>(), 7);
-  const double e42 = worst(AnalyticMapping<A4, A2>(A4::uniform(), A2({0.6, 0.4})), 8);
-  INFO("3->2 " << e32 << ", 4->2 " << e42);
+  const auto [e32, s32] = worst(AnalyticMapping<A3, A2>(), 7);
+  const auto [e42, s42] = worst(AnalyticMapping<A4, A2>(A4::uniform(), A2({0.6, 0.4})), 8);
+  std::printf("branch-keeping T_a Jacobian: worst 3->2 %.2e, 4->2 %.2e; differences across a branch change %d, %d\n",
+              e32, e42, s32, s42);
   CHECK(e32 < 1e-5);
   CHECK(e42 < 1e-5);
+  CHECK(s32 + s42 == 0);  // every column compared on one branch
 }
 
 TEST_CASE("the learned Mapping's Jacobians match central differences", "[transfer][gradient]") {
