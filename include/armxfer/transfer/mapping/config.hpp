@@ -62,11 +62,11 @@ struct MappingConfig {
 
   /// The preset `pair-cycle`, the source report's method (the study's `time` and `dtw`): pair and
   /// cycle terms only, `T_a` from the source action alone, no inference-time correction; the best
-  /// of 4 fits of 40 epochs.
+  /// of 8 fits of 40 epochs.
   [[nodiscard]] static constexpr MappingConfig pair_cycle() noexcept {
     MappingConfig c;
     c.epochs = 40;
-    c.restarts = 4;
+    c.restarts = 8;
     c.conditioned_action = false;
     return c;
   }
