@@ -18,12 +18,14 @@
 #include <string>
 #include <vector>
 
+#include "io_test_support.hpp"
 #include "temp_dir.hpp"
 
 using armxfer::ByteReader;
 using armxfer::Bytes;
 using armxfer::ByteWriter;
 using armxfer::FormatError;
+using io_test::format_error_of;
 using Catch::Matchers::Contains;
 using Catch::Matchers::StartsWith;
 
@@ -31,16 +33,6 @@ namespace {
 
 enum class Color : std::uint8_t { red = 1, green = 2 };
 
-template <class F>
-std::string format_error_of(F&& f) {
-  try {
-    f();
-  } catch (const FormatError& e) {
-    return e.what();
-  }
-  FAIL("expected armxfer::FormatError");
-  return {};
-}
 
 Bytes payload_bytes(std::size_t n) {
   Bytes b(n);

@@ -12,24 +12,12 @@
 #include <string>
 #include <vector>
 
+#include "io_test_support.hpp"
 #include "temp_dir.hpp"
 
 using armxfer::CsvWriter;
-using armxfer::FormatError;
+using io_test::format_error_of;
 using Catch::Matchers::Contains;
-
-namespace {
-template <class F>
-std::string format_error_of(F&& f) {
-  try {
-    f();
-  } catch (const FormatError& e) {
-    return e.what();
-  }
-  FAIL("expected armxfer::FormatError");
-  return {};
-}
-}  // namespace
 
 TEST_CASE("csv: cells are formatted exactly and quoted when needed", "[csv]") {
   CsvWriter csv({"step", "return", "note"});

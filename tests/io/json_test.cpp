@@ -13,9 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "io_test_support.hpp"
 #include "temp_dir.hpp"
 
-using armxfer::FormatError;
+using io_test::format_error_of;
 using armxfer::JsonValue;
 using armxfer::JsonWriter;
 using Catch::Matchers::Contains;
@@ -40,16 +41,6 @@ BOOST_HANA_ADAPT_STRUCT(json_test::Adam, lr, beta1);
 BOOST_HANA_ADAPT_STRUCT(json_test::Config, eps, steps, seed, verbose, name, links, adam);
 
 namespace {
-template <class F>
-std::string format_error_of(F&& f) {
-  try {
-    f();
-  } catch (const FormatError& e) {
-    return e.what();
-  }
-  FAIL("expected armxfer::FormatError");
-  return {};
-}
 template <class F>
 std::string invalid_argument_of(F&& f) {
   try {

@@ -13,11 +13,11 @@ using rl_test::Probe;
 using rl_test::ProbeVecEnv;
 
 namespace {
-using Policy = GaussianPolicy<Mlp<1, 16, 1>>;
-using Critic = BasicMlp<float, Tanh, 1, 16, 1>;
-using Ppo = PPO<Policy, Critic>;
+using ProbePolicy = GaussianPolicy<Mlp<1, 16, 1>>;
+using ProbeCritic = BasicMlp<float, Tanh, 1, 16, 1>;
+using Ppo = PPO<ProbePolicy, ProbeCritic>;
 
-PPOConfig small_config() {
+PPOConfig probe_config() {
   PPOConfig c;
   c.num_envs = 16;
   c.n_steps = 8;
@@ -44,7 +44,7 @@ TEST_CASE("norm_adv: equal advantages normalise to zero and leave the policy as 
   // Probe::constant: one observation, reward 1, one-step episodes, so every advantage in a
   // minibatch is the same 1 - V(0). Normalised, each is 0 and the policy gradient vanishes.
   for (const bool norm : {true, false}) {
-    PPOConfig c = small_config();
+    PPOConfig c = probe_config();
     c.norm_adv = norm;
     Ppo ppo(c);
     ProbeVecEnv<Probe::constant> env(c.num_envs);
@@ -64,11 +64,11 @@ TEST_CASE("norm_adv: equal advantages normalise to zero and leave the policy as 
 }
 
 TEST_CASE("target_kl: the epochs stop after the first one whose approximate KL exceeds it", "[rl][ppo]") {
-  PPOConfig one = small_config();
+  PPOConfig one = probe_config();
   one.epochs = 1;
-  PPOConfig stop = small_config();  // 4 epochs, but any KL above 1e-12 stops after the first
+  PPOConfig stop = probe_config();  // 4 epochs, but any KL above 1e-12 stops after the first
   stop.target_kl = 1e-12;
-  PPOConfig all = small_config();  // 4 epochs, no early stop
+  PPOConfig all = probe_config();  // 4 epochs, no early stop
   auto after_one_iteration = [](const PPOConfig& c) {
     Ppo ppo(c);
     ProbeVecEnv<Probe::obs_action> env(c.num_envs);
@@ -86,7 +86,7 @@ TEST_CASE("max_grad_norm bounds the policy's and the critic's steps", "[rl][ppo]
   // parameter by at most lr * 1e-9 / eps = 1e-7 per step (eps = 1e-5, lr = 1e-3); unclipped, by
   // about lr.
   for (const double max_norm : {1e-9, 0.5}) {
-    PPOConfig c = small_config();
+    PPOConfig c = probe_config();
     c.max_grad_norm = max_norm;
     c.ent_coef = 0.01;  // the entropy gradient is clipped with the policy's
     Ppo ppo(c);
@@ -112,7 +112,7 @@ TEST_CASE("max_grad_norm bounds the policy's and the critic's steps", "[rl][ppo]
 }
 
 TEST_CASE("anneal_lr: the learning rate falls linearly from learning_rate towards 0", "[rl][ppo]") {
-  PPOConfig on = small_config();
+  PPOConfig on = probe_config();
   on.total_timesteps = 16 * 8 * 4;  // 4 iterations
   PPOConfig off = on;
   off.anneal_lr = false;

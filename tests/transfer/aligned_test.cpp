@@ -26,12 +26,7 @@ AlignedDataset<2, 3> record_scripted(int episodes, std::uint64_t seed) {
   return record_aligned(p2, p3, Reach2{}, Reach3{}, episodes, seed);
 }
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using io_test::slurp;
 
 void write_bytes(const std::filesystem::path& p, const std::string& bytes) {
   std::ofstream out(p, std::ios::binary | std::ios::trunc);

@@ -79,12 +79,7 @@ const Fit& fitted(bool kinematic) {
   return p;
 }
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using io_test::slurp;
 
 }  // namespace
 
