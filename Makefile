@@ -51,15 +51,16 @@ test-gcc: bootstrap
 test-docs: bootstrap
 	$(call timed,test-docs,cmake --preset release && cmake --build --preset release --target docs)
 
-# Every libFuzzer target (tests/fuzz/) for 20 s on its seed corpus, under ASan + UBSan.
+# Every libFuzzer target (tests/fuzz/) for 20 s on its seed corpus, JOBS at a time, under ASan +
+# UBSan: the sanitize preset's fuzz_NAME, which `make test-sanitize` has already built.
 fuzz-smoke: bootstrap
-	$(call timed,fuzz-smoke,cmake --preset fuzz && cmake --build --preset fuzz -j $(JOBS) --target armxfer_fuzzers && ./scripts/fuzz.sh --seconds 20)
+	$(call timed,fuzz-smoke,cmake --preset sanitize && cmake --build --preset sanitize -j $(JOBS) --target armxfer_fuzzers && ./scripts/fuzz.sh --seconds 20 --jobs $(JOBS))
 
 # The same for FUZZ_SECONDS (default 600) each, FUZZ_JOBS targets at a time.
 FUZZ_SECONDS ?= 600
 FUZZ_JOBS ?= 1
 fuzz: bootstrap
-	cmake --preset fuzz && cmake --build --preset fuzz -j $(JOBS) --target armxfer_fuzzers
+	cmake --preset sanitize && cmake --build --preset sanitize -j $(JOBS) --target armxfer_fuzzers
 	./scripts/fuzz.sh --seconds $(FUZZ_SECONDS) --jobs $(FUZZ_JOBS)
 
 bench: build

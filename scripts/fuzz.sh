@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# Runs every libFuzzer target of the `fuzz` preset (build/fuzz/tests/fuzz_NAME) for SECONDS
+# Runs every libFuzzer target of the sanitize preset (build/sanitize/tests/fuzz_NAME) for SECONDS
 # each, on a copy of its seed corpus (tests/fuzz/corpus/NAME/) plus its regressions, so that the
 # committed corpora stay as they are. Prints one line per target with its executions; a crash,
 # leak, timeout, out-of-memory or sanitizer report stops the run with its input saved under
-# build/fuzz/findings/NAME/ (copy it to tests/fuzz/regressions/NAME/ and fix the code: the replay
-# test of the sanitizer build then keeps it fixed).
+# build/sanitize/fuzz/findings/NAME/ (copy it to tests/fuzz/regressions/NAME/ and fix the code:
+# the sanitize preset's replay test then keeps it fixed).
 #
-#   scripts/fuzz.sh [--seconds 20] [--jobs 1] [NAME ...]      (make fuzz-smoke: 20 s each)
+#   scripts/fuzz.sh [--seconds 20] [--jobs 1] [NAME ...]      (make fuzz-smoke: 20 s each, two at a time)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=20
@@ -19,17 +19,18 @@ while [[ $# -gt 0 ]]; do
     *) names+=("$1"); shift ;;
   esac
 done
-bin=build/fuzz/tests
+bin=build/sanitize/tests
+out=build/sanitize/fuzz
 if [[ ${#names[@]} -eq 0 ]]; then
   for f in "$bin"/fuzz_*; do names+=("$(basename "$f" | sed 's/^fuzz_//')"); done
 fi
-[[ ${#names[@]} -gt 0 && -x "$bin/fuzz_${names[0]}" ]] || { echo "fuzz.sh: build the fuzz preset first (make fuzz-smoke)" >&2; exit 2; }
+[[ ${#names[@]} -gt 0 && -x "$bin/fuzz_${names[0]}" ]] || { echo "fuzz.sh: build the sanitize preset's fuzz targets first (make fuzz-smoke)" >&2; exit 2; }
 run_one() {
   local name=$1 work findings log
   work=$(mktemp -d)
-  findings=build/fuzz/findings/$name
-  log=build/fuzz/logs/$name.log
-  mkdir -p "$findings" build/fuzz/logs
+  findings=$out/findings/$name
+  log=$out/logs/$name.log
+  mkdir -p "$findings" "$out/logs"
   cp -r tests/fuzz/corpus/"$name"/. "$work"/
   local extra=()
   [[ -d tests/fuzz/regressions/$name ]] && extra+=(tests/fuzz/regressions/"$name")
@@ -47,7 +48,7 @@ run_one() {
   echo "fuzz $name: $execs executions in $seconds s, no finding"
 }
 export -f run_one
-export bin seconds
+export bin out seconds
 status=0
 if [[ $jobs -gt 1 ]]; then
   printf '%s\n' "${names[@]}" | xargs -P "$jobs" -I{} bash -c 'run_one {}' || status=1

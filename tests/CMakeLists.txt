@@ -1,5 +1,12 @@
 # One Catch2 executable per library layer, mirroring include/armxfer/<layer>/.
 include(Catch)
+# Each executable is a unity build, by default one translation unit for the whole layer: its files
+# share Catch2's header and the templates they instantiate, which then compile once per layer.
+# -DCMAKE_UNITY_BUILD_BATCH_SIZE=1 compiles the files one by one (a header change then rebuilds
+# only the files that include it, in parallel).
+if(NOT DEFINED CMAKE_UNITY_BUILD_BATCH_SIZE)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 0)
+endif()
 add_library(armxfer_catch_main OBJECT catch_main.cpp)
 # `cmake --build ... --target armxfer_tests` builds exactly what ctest needs (used by `make test`).
 add_custom_target(armxfer_tests)
@@ -22,6 +29,7 @@ function(armxfer_add_layer_tests layer)
     return()
   endif()
   add_executable(test_${layer} ${sources} $<TARGET_OBJECTS:armxfer_catch_main>)
+  set_target_properties(test_${layer} PROPERTIES UNITY_BUILD ON)
   target_link_libraries(test_${layer} PRIVATE armxfer_project_options Catch2::Catch2 Threads::Threads)
   target_compile_definitions(test_${layer} PRIVATE ARMXFER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              ARMXFER_BINARY_DIR="${PROJECT_BINARY_DIR}")
