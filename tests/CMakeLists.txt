@@ -1,12 +1,9 @@
 # One Catch2 executable per library layer, mirroring include/armxfer/<layer>/.
 include(Catch)
-# Each executable is a unity build, by default one translation unit for the whole layer: its files
-# share Catch2's header and the templates they instantiate, which then compile once per layer.
+# Each executable is a unity build: its files compile in translation units of up to 8 files
+# (CMake's default batch), which share Catch2's header and the templates they instantiate.
 # -DCMAKE_UNITY_BUILD_BATCH_SIZE=1 compiles the files one by one (a header change then rebuilds
-# only the files that include it, in parallel).
-if(NOT DEFINED CMAKE_UNITY_BUILD_BATCH_SIZE)
-  set(CMAKE_UNITY_BUILD_BATCH_SIZE 0)
-endif()
+# only the files that include it), 0 each layer as one unit.
 add_library(armxfer_catch_main OBJECT catch_main.cpp)
 # `cmake --build ... --target armxfer_tests` builds exactly what ctest needs (used by `make test`).
 add_custom_target(armxfer_tests)
