@@ -1,5 +1,7 @@
 // Tests for armxfer/core/reflect.hpp: field iteration, strict parsing, overrides, the key/value
 // form, equality (the JSON form: tests/io/json_test.cpp).
+#include "../error_message.hpp"
+
 #include <armxfer/core/reflect.hpp>
 
 #include <catch2/catch.hpp>
@@ -64,20 +66,7 @@ using armxfer::fields_equal;
 using armxfer::set_field;
 using reflect_test::TestParams;
 using Catch::Matchers::Contains;
-
-namespace {
-
-std::string error_of(auto&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  FAIL("expected std::invalid_argument");
-  return {};
-}
-
-}  // namespace
+using armxfer_test::invalid_argument_of;
 
 TEST_CASE("reflect: field counts of aggregates and of their field lists agree", "[reflect]") {
   // Every kind of field the reflection supports counts as one: scalars, strings, enums, arrays
@@ -198,7 +187,7 @@ TEST_CASE("reflect: set_field is strict and names the key and the value", "[refl
   };
   for (const auto& c : cases) {
     CAPTURE(c.key, c.text);
-    const std::string msg = error_of([&] { set_field(p, c.key, c.text); });
+    const std::string msg = invalid_argument_of([&] { set_field(p, c.key, c.text); });
     CHECK_THAT(msg, Contains(std::string(c.key) + " = \"" + c.text + "\"") && Contains(c.why));
   }
   CHECK(fields_equal(p, before));  // no failed set changed anything (arrays included)
@@ -208,7 +197,7 @@ TEST_CASE("reflect: an unknown key lists the valid keys", "[reflect]") {
   TestParams p;
   for (const char* key : {"bogus", "inner", "eps.x", "inner.bogus", "Eps", ""}) {
     CAPTURE(key);
-    const std::string msg = error_of([&] { set_field(p, key, "1"); });
+    const std::string msg = invalid_argument_of([&] { set_field(p, key, "1"); });
     CHECK_THAT(msg, Contains(std::string("unknown key \"") + key + "\"") &&
                         Contains("valid keys: eps, gamma, steps, offset, seed, flag, name, mode, level, links, "
                                  "inner.lr, inner.epochs"));
@@ -245,13 +234,13 @@ TEST_CASE("reflect: apply_overrides errors name the override", "[reflect]") {
   TestParams p;
   for (const char* bad : {"task.eps", "=3", "task.=3"}) {
     CAPTURE(bad);
-    const std::string msg = error_of([&] { apply_overrides(p, "task", {bad}); });
+    const std::string msg = invalid_argument_of([&] { apply_overrides(p, "task", {bad}); });
     CHECK_THAT(msg, Contains("malformed override") && Contains(std::string("\"") + bad + "\""));
   }
-  CHECK_THAT(error_of([&] { apply_overrides(p, "task", {"task.nope=1"}); }),
+  CHECK_THAT(invalid_argument_of([&] { apply_overrides(p, "task", {"task.nope=1"}); }),
              Contains("unknown key \"task.nope\"") && Contains("valid keys: task.eps, task.gamma") &&
                  Contains("task.inner.epochs"));
-  CHECK_THAT(error_of([&] { apply_overrides(p, "task", {"task.eps=abc"}); }),
+  CHECK_THAT(invalid_argument_of([&] { apply_overrides(p, "task", {"task.eps=abc"}); }),
              Contains("task.eps = \"abc\"") && Contains("expected a number"));
   // All or nothing: the good override before the bad one is not applied either.
   CHECK_THROWS_AS(apply_overrides(p, "task", {"task.eps=0.5", "task.steps=bad"}), std::invalid_argument);

@@ -1,6 +1,8 @@
 // Helpers shared by the eval tests: error-message capture, substring counts, a tag-balance check
 // for the SVG and HTML the eval layer writes.
 #pragma once
+#include "../error_message.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -13,17 +15,7 @@
 
 namespace eval_test {
 
-// The message of the std::invalid_argument that `f` throws (fails the test when it throws none).
-template <class F>
-std::string invalid_argument_of(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  FAIL("expected std::invalid_argument");
-  return {};
-}
+using armxfer_test::invalid_argument_of;
 
 // Number of non-overlapping occurrences of `needle` in `hay`.
 inline std::size_t count(std::string_view hay, std::string_view needle) {

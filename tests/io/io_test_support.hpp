@@ -1,8 +1,8 @@
 // Helpers shared by the io tests.
 #pragma once
-#include <armxfer/core/error.hpp>
+#include "../error_message.hpp"
 
-#include <catch2/catch.hpp>
+#include <armxfer/core/error.hpp>
 
 #include <string>
 
@@ -11,13 +11,7 @@ namespace io_test {
 // The message of the armxfer::FormatError that `f()` throws; fails the test when it throws none.
 template <class F>
 std::string format_error_of(F&& f) {
-  try {
-    f();
-  } catch (const armxfer::FormatError& e) {
-    return e.what();
-  }
-  FAIL("expected armxfer::FormatError");
-  return {};
+  return armxfer_test::message_of<armxfer::FormatError>(f);
 }
 
 }  // namespace io_test

@@ -16,6 +16,7 @@
 #include "io_test_support.hpp"
 #include "temp_dir.hpp"
 
+using armxfer_test::invalid_argument_of;
 using io_test::format_error_of;
 using armxfer::JsonValue;
 using armxfer::JsonWriter;
@@ -39,19 +40,6 @@ struct Config {
 
 BOOST_HANA_ADAPT_STRUCT(json_test::Adam, lr, beta1);
 BOOST_HANA_ADAPT_STRUCT(json_test::Config, eps, steps, seed, verbose, name, links, adam);
-
-namespace {
-template <class F>
-std::string invalid_argument_of(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  FAIL("expected std::invalid_argument");
-  return {};
-}
-}  // namespace
 
 TEST_CASE("json: compact writer output", "[json]") {
   JsonWriter w;
