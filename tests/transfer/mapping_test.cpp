@@ -512,4 +512,14 @@ TEST_CASE("Mapping::fit with restarts keeps the restart whose T_s does best on i
   CHECK(r4.loss_history.size() == std::size_t(cfg.epochs));
   CHECK(four.config().restarts == 4);
   CHECK(r4.train_pairs + r4.validation_pairs == Index(few.size()));
+  // Restart r draws from its own seed whatever the count: a 2-restart fit's restarts are the
+  // 4-restart fit's first two, so raising the count can only add candidates.
+  cfg.restarts = 2;
+  Map23 two;
+  const MappingReport r2 = two.fit(f.data, few, cfg);
+  REQUIRE(r2.restart_errors.size() == 2);
+  CHECK(r2.restart_errors[0] == r4.restart_errors[0]);
+  CHECK(r2.restart_errors[1] == r4.restart_errors[1]);
+  CHECK(r2.restart == int(std::min_element(r2.restart_errors.begin(), r2.restart_errors.end()) -
+                          r2.restart_errors.begin()));
 }
